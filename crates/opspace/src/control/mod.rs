@@ -1,0 +1,1 @@
+//! Controllers of the notes: functions of (model, state, time) to torques.

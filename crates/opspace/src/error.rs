@@ -1,0 +1,83 @@
+//! Errors are values: every variant carries the facts a user needs to fix the
+//! input (the element of a bad file, the expected and the given shape, ...).
+
+/// The one error type of opspace.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// The text is not well-formed XML.
+    #[error("malformed XML{}: {message}", line.map(|l| format!(" at line {l}")).unwrap_or_default())]
+    Xml { message: String, line: Option<usize> },
+    /// A URDF element is missing, has a bad attribute or a bad value.
+    #[error("URDF <{element}>{}: {message}", line.map(|l| format!(" (line {l})")).unwrap_or_default())]
+    Urdf { element: String, message: String, line: Option<usize> },
+    /// The kinematic tree is not a tree rooted in one link (cycle, missing parent, ...).
+    #[error("model topology: {0}")]
+    Topology(String),
+    /// A body's inertial parameters are not physical.
+    #[error("inertia of body '{body}': {message}")]
+    Inertia { body: String, message: String },
+    /// Any other invalid model description (duplicate names, bad limits, a zero axis, ...).
+    #[error("invalid model: {0}")]
+    InvalidModel(String),
+    /// A DH table row is invalid.
+    #[error("DH table row {row}: {message}")]
+    Dh { row: usize, message: String },
+    /// An array has the wrong shape.
+    #[error("{what}: expected shape {expected}, got {given}")]
+    Shape { what: String, expected: String, given: String },
+    /// An input holds NaN or an infinite value.
+    #[error("{what}: non-finite value {value} at index {index}")]
+    NonFinite { what: String, index: usize, value: f64 },
+    /// A frame name that the model does not have.
+    #[error("unknown frame '{name}'; known frames: {}", known.join(", "))]
+    UnknownFrame { name: String, known: Vec<String> },
+    /// A frame index out of range.
+    #[error("frame index {index} out of range (the model has {count} frames)")]
+    FrameIndex { index: usize, count: usize },
+    /// An unknown built-in model name.
+    #[error("unknown model '{name}'; built-in models: {}", known.join(", "))]
+    UnknownModel { name: String, known: Vec<String> },
+    /// An argument out of its domain (a negative gain, a non-positive step, ...).
+    #[error("{what}: {message}")]
+    InvalidArgument { what: String, message: String },
+    /// A computation met a singularity it cannot treat (documented per function).
+    #[error("singular: {0}")]
+    Singular(String),
+    /// A file could not be read.
+    #[error("cannot read '{path}': {message}")]
+    Io { path: String, message: String },
+    /// A simulation diverged (NaN or runaway state).
+    #[error("simulation diverged at t = {time} s (step {step}): {message}")]
+    Diverged { time: f64, step: usize, message: String },
+}
+
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    pub fn shape(what: impl Into<String>, expected: impl Into<String>, given: impl Into<String>) -> Self {
+        Error::Shape { what: what.into(), expected: expected.into(), given: given.into() }
+    }
+    pub fn invalid(what: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::InvalidArgument { what: what.into(), message: message.into() }
+    }
+}
+
+/// Checks that `x` has `n` entries, all finite.
+pub fn check_vector(what: &str, x: &[f64], n: usize) -> Result<()> {
+    if x.len() != n {
+        return Err(Error::shape(what, format!("({n},)"), format!("({},)", x.len())));
+    }
+    check_finite(what, x)
+}
+
+/// Checks that every entry of `x` is finite.
+#[inline]
+pub fn check_finite(what: &str, x: &[f64]) -> Result<()> {
+    // A sum is NaN iff some entry is NaN or infinite (or opposite infinities): one fast pass.
+    let s: f64 = x.iter().map(|v| v * 0.0).sum();
+    if s == 0.0 {
+        return Ok(());
+    }
+    let (index, &value) = x.iter().enumerate().find(|(_, v)| !v.is_finite()).expect("a non-finite entry");
+    Err(Error::NonFinite { what: what.into(), index, value })
+}

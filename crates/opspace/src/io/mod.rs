@@ -1,0 +1,3 @@
+//! Loaders: URDF, DH tables, built-in models. Parser types stay inside.
+
+pub mod models;

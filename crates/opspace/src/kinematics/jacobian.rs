@@ -1,0 +1,205 @@
+//! Frame Jacobians ⁰J and ¹J of a point fixed in a frame, J̇q̇ and J̇.
+//!
+//! Rows are `[linear; angular]`. `Expressed::World` gives ⁰J (the notes'
+//! basic Jacobian J0): the velocity of the point and the angular velocity in
+//! world axes. `Expressed::Local` gives ¹J = diag(Rᵀ, Rᵀ) ⁰J, the same
+//! velocities in the frame's own axes (R = world orientation of the frame).
+
+use crate::data::Data;
+use crate::error::{Error, Result};
+use crate::model::{JointKind, Model};
+use crate::spatial::{Mat3, Motion, Transform, Vec3};
+use nalgebra::{Dyn, Matrix, StorageMut, Vector6};
+
+/// The axes a Jacobian (and its J̇q̇) is expressed in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Expressed {
+    World,
+    Local,
+}
+
+impl std::str::FromStr for Expressed {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "world" => Ok(Expressed::World),
+            "local" => Ok(Expressed::Local),
+            _ => Err(Error::invalid("expressed", format!("'{s}' is neither 'world' nor 'local'"))),
+        }
+    }
+}
+
+fn check_out<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, out: &Matrix<f64, Dyn, Dyn, S>) -> Result<()> {
+    if out.nrows() != 6 || out.ncols() != model.nv {
+        return Err(Error::shape("jacobian output", format!("(6, {})", model.nv), format!("({}, {})", out.nrows(), out.ncols())));
+    }
+    Ok(())
+}
+
+/// World pose of the frame and world position of the point `point` (frame coordinates).
+#[inline]
+fn frame_and_point(model: &Model, data: &Data, frame: usize, point: &Vec3) -> Result<(Transform, Vec3)> {
+    let x = super::fk::frame_pose(model, data, frame)?;
+    let p = x.act_point(point);
+    Ok((x, p))
+}
+
+/// Calls `f(body, column, S)` with each world spatial column S (at the world origin)
+/// of each joint that supports `body`.
+#[inline]
+fn for_each_support_column(model: &Model, data: &Data, body: Option<usize>, mut f: impl FnMut(usize, usize, Motion)) {
+    let mut b = body;
+    while let Some(i) = b {
+        let j = &model.joints[i];
+        let x = &data.o_m_i[i];
+        match j.kind {
+            JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
+                let w = x.rot * axis;
+                f(i, j.idx_v, Motion { ang: w, lin: x.trans.cross(&w) });
+            }
+            JointKind::Prismatic { axis } => f(i, j.idx_v, Motion { ang: Vec3::zeros(), lin: x.rot * axis }),
+            JointKind::Floating => {
+                for k in 0..3 {
+                    let e = x.rot.column(k).into_owned();
+                    f(i, j.idx_v + k, Motion { ang: Vec3::zeros(), lin: e });
+                    f(i, j.idx_v + 3 + k, Motion { ang: e, lin: x.trans.cross(&e) });
+                }
+            }
+            JointKind::Fixed => {}
+        }
+        b = model.parent[i];
+    }
+}
+
+#[inline]
+fn write_col<S: StorageMut<f64, Dyn, Dyn>>(out: &mut Matrix<f64, Dyn, Dyn, S>, c: usize, lin: &Vec3, ang: &Vec3) {
+    for r in 0..3 {
+        out[(r, c)] = lin[r];
+        out[(r + 3, c)] = ang[r];
+    }
+}
+
+/// Jacobian of the point `point` (coordinates in the frame) of frame `frame`.
+///
+/// Needs [`super::forward_kinematics`]. Writes all of `out` (6 × nv); columns of
+/// joints that do not move the frame are zero.
+pub fn frame_jacobian<S: StorageMut<f64, Dyn, Dyn>>(
+    model: &Model,
+    data: &Data,
+    frame: usize,
+    point: &Vec3,
+    expressed: Expressed,
+    out: &mut Matrix<f64, Dyn, Dyn, S>,
+) -> Result<()> {
+    check_out(model, out)?;
+    let (x, p) = frame_and_point(model, data, frame, point)?;
+    out.fill(0.0);
+    let rt: Mat3 = x.rot.transpose();
+    let mut b = model.frames[frame].body;
+    // Direct formulas (ω × (p − o) for revolute columns) keep round-off independent of the
+    // distance from the world origin.
+    while let Some(i) = b {
+        let j = &model.joints[i];
+        let xi = &data.o_m_i[i];
+        let mut put = |c: usize, lin: Vec3, ang: Vec3| match expressed {
+            Expressed::World => write_col(out, c, &lin, &ang),
+            Expressed::Local => write_col(out, c, &(rt * lin), &(rt * ang)),
+        };
+        match j.kind {
+            JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
+                let w = xi.rot * axis;
+                put(j.idx_v, w.cross(&(p - xi.trans)), w);
+            }
+            JointKind::Prismatic { axis } => put(j.idx_v, xi.rot * axis, Vec3::zeros()),
+            JointKind::Floating => {
+                let d = p - xi.trans;
+                for k in 0..3 {
+                    let e = xi.rot.column(k).into_owned();
+                    put(j.idx_v + k, e, Vec3::zeros());
+                    put(j.idx_v + 3 + k, e.cross(&d), e);
+                }
+            }
+            JointKind::Fixed => {}
+        }
+        b = model.parent[i];
+    }
+    Ok(())
+}
+
+/// Velocity `J q̇ = [v_p; ω]` of the point; needs [`super::forward_kinematics_with_velocity`].
+pub fn frame_velocity(model: &Model, data: &Data, frame: usize, point: &Vec3, expressed: Expressed) -> Result<Vector6<f64>> {
+    let (x, p) = frame_and_point(model, data, frame, point)?;
+    let (lin, ang) = match model.frames[frame].body {
+        Some(b) => {
+            let v = &data.ov[b];
+            (v.point_velocity(&p), v.ang)
+        }
+        None => (Vec3::zeros(), Vec3::zeros()),
+    };
+    Ok(stack(expressed, &x.rot, &lin, &ang))
+}
+
+#[inline]
+fn stack(expressed: Expressed, r: &Mat3, lin: &Vec3, ang: &Vec3) -> Vector6<f64> {
+    let (l, a) = match expressed {
+        Expressed::World => (*lin, *ang),
+        Expressed::Local => (r.tr_mul(lin), r.tr_mul(ang)),
+    };
+    Vector6::new(l.x, l.y, l.z, a.x, a.y, a.z)
+}
+
+/// J̇q̇: the classical acceleration of the point (and the angular acceleration)
+/// when q̈ = 0, i.e. `d/dt (J q̇) − J q̈`. With `Expressed::Local` it is that same
+/// world vector in the frame's axes, `diag(Rᵀ, Rᵀ) ⁰J̇ q̇` (not `¹J̇ q̇`).
+///
+/// Needs [`super::forward_kinematics_with_velocity`].
+pub fn frame_jacobian_dot_times_v(model: &Model, data: &Data, frame: usize, point: &Vec3, expressed: Expressed) -> Result<Vector6<f64>> {
+    let (x, p) = frame_and_point(model, data, frame, point)?;
+    let (lin, ang) = match model.frames[frame].body {
+        Some(b) => {
+            let (v, a) = (&data.ov[b], &data.oa[b]);
+            let vp = v.point_velocity(&p);
+            (a.point_velocity(&p) + v.ang.cross(&vp), a.ang)
+        }
+        None => (Vec3::zeros(), Vec3::zeros()),
+    };
+    Ok(stack(expressed, &x.rot, &lin, &ang))
+}
+
+/// J̇, the time derivative of the Jacobian matrix in the chosen expression:
+/// `d/dt ⁰J` for `World`, `d/dt ¹J` for `Local`. (`⁰J̇ q̇` equals
+/// [`frame_jacobian_dot_times_v`] in world axes.)
+///
+/// Needs [`super::forward_kinematics_with_velocity`]. Writes all of `out` (6 × nv).
+pub fn frame_jacobian_dot<S: StorageMut<f64, Dyn, Dyn>>(
+    model: &Model,
+    data: &Data,
+    frame: usize,
+    point: &Vec3,
+    expressed: Expressed,
+    out: &mut Matrix<f64, Dyn, Dyn, S>,
+) -> Result<()> {
+    check_out(model, out)?;
+    let (x, p) = frame_and_point(model, data, frame, point)?;
+    out.fill(0.0);
+    let body = model.frames[frame].body;
+    let Some(fb) = body else { return Ok(()) };
+    let vf = data.ov[fb];
+    let pdot = vf.point_velocity(&p);
+    let w = vf.ang;
+    let rt = x.rot.transpose();
+    for_each_support_column(model, data, body, |owner, c, s| {
+        // S is fixed in the owning body: Ṡ = V_owner × S.
+        let sd = data.ov[owner].cross(&s);
+        let lin = s.lin + s.ang.cross(&p);
+        let ang = s.ang;
+        let dlin = sd.lin + sd.ang.cross(&p) + s.ang.cross(&pdot);
+        let dang = sd.ang;
+        match expressed {
+            Expressed::World => write_col(out, c, &dlin, &dang),
+            Expressed::Local => write_col(out, c, &(rt * (dlin - w.cross(&lin))), &(rt * (dang - w.cross(&ang)))),
+        }
+    });
+    Ok(())
+}
+

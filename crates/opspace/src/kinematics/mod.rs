@@ -1,0 +1,10 @@
+//! Forward kinematics, frame poses, Jacobians and J̇q̇.
+//!
+//! Order: [`forward_kinematics`] (or [`forward_kinematics_with_velocity`]) first;
+//! then any of the frame functions, which read only what FK wrote.
+
+mod fk;
+mod jacobian;
+
+pub use fk::{forward_kinematics, forward_kinematics_with_velocity, frame_pose, joint_transform, update_frames};
+pub use jacobian::{frame_jacobian, frame_jacobian_dot, frame_jacobian_dot_times_v, frame_velocity, Expressed};

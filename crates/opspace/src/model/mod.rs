@@ -1,0 +1,351 @@
+//! The immutable robot model: joints, bodies, frames, limits, gravity.
+//!
+//! A [`Model`] is built once, by [`ModelBuilder::build`], which validates the
+//! whole description (topology, numbers, inertias, names). After that nothing
+//! in it changes; all state lives in [`crate::Data`].
+//!
+//! Bodies are indexed in depth-first order so that `parent[i] < i`. A body is
+//! created by each *moving* joint (revolute, continuous, prismatic, floating);
+//! links attached by fixed joints are merged into their moving ancestor (their
+//! inertia is added to its body) and kept as frames.
+
+mod builder;
+mod config;
+
+pub use builder::{FrameSpec, JointSpec, LinkSpec, ModelBuilder};
+
+use crate::error::{Error, Result};
+use crate::spatial::{Inertia, Mat3, Transform, Vec3};
+use std::collections::HashMap;
+
+/// The kind of a joint (one closed enum).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum JointKind {
+    /// Rotation about a unit axis (joint frame); nq = nv = 1, with limits.
+    Revolute { axis: Vec3 },
+    /// Rotation about a unit axis without limits; nq = nv = 1 (an angle).
+    Continuous { axis: Vec3 },
+    /// Translation along a unit axis; nq = nv = 1.
+    Prismatic { axis: Vec3 },
+    /// Rigid attachment; no coordinates.
+    Fixed,
+    /// Free motion of a floating base: `q = [p (3), λ (4, scalar-first)]`,
+    /// `v = [linear, angular]` in the base frame; nq = 7, nv = 6.
+    Floating,
+}
+
+impl JointKind {
+    pub fn nq(&self) -> usize {
+        match self {
+            JointKind::Fixed => 0,
+            JointKind::Floating => 7,
+            _ => 1,
+        }
+    }
+    pub fn nv(&self) -> usize {
+        match self {
+            JointKind::Fixed => 0,
+            JointKind::Floating => 6,
+            _ => 1,
+        }
+    }
+    pub fn name(&self) -> &'static str {
+        match self {
+            JointKind::Revolute { .. } => "revolute",
+            JointKind::Continuous { .. } => "continuous",
+            JointKind::Prismatic { .. } => "prismatic",
+            JointKind::Fixed => "fixed",
+            JointKind::Floating => "floating",
+        }
+    }
+}
+
+/// Which coordinate axis a revolute or prismatic axis is, for cheap kernels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AxisKind {
+    X,
+    Y,
+    Z,
+    General,
+}
+
+/// A moving joint and the body it carries.
+#[derive(Clone, Debug)]
+pub struct Joint {
+    pub name: String,
+    pub kind: JointKind,
+    /// Axis classification of `kind`'s axis (General for floating joints).
+    pub axis_kind: AxisKind,
+    /// Placement of the joint frame in the parent body frame (Featherstone's X_tree).
+    pub placement: Transform,
+    /// First index of this joint's coordinates in q and in v.
+    pub idx_q: usize,
+    pub idx_v: usize,
+    pub nq: usize,
+    pub nv: usize,
+}
+
+impl Joint {
+    /// The joint axis (unit) for revolute, continuous and prismatic joints.
+    #[inline]
+    pub fn axis(&self) -> Vec3 {
+        match self.kind {
+            JointKind::Revolute { axis } | JointKind::Continuous { axis } | JointKind::Prismatic { axis } => axis,
+            _ => Vec3::zeros(),
+        }
+    }
+}
+
+/// What a frame stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameKind {
+    /// A URDF link (or a DH link).
+    Link,
+    /// A joint frame (moving or fixed), at the joint's origin.
+    Joint,
+    /// A frame added by the user.
+    User,
+}
+
+/// A named frame, rigidly attached to a body (or to the world for `body == None`).
+#[derive(Clone, Debug)]
+pub struct Frame {
+    pub name: String,
+    pub kind: FrameKind,
+    /// The moving body that carries the frame; `None` for frames fixed to the world.
+    pub body: Option<usize>,
+    /// Placement of the frame in the body frame (or in the world).
+    pub placement: Transform,
+}
+
+/// A visual shape for viewers.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Geometry {
+    Box { size: [f64; 3] },
+    Cylinder { radius: f64, length: f64 },
+    Sphere { radius: f64 },
+    /// A mesh file; `filename` as written in the URDF, `path` resolved on disk if found.
+    Mesh { filename: String, path: Option<String>, scale: [f64; 3] },
+}
+
+/// A visual element attached to a frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Visual {
+    /// Index of the (link) frame that carries it.
+    pub frame: usize,
+    /// Placement of the geometry in that frame.
+    pub origin: Transform,
+    pub geometry: Geometry,
+    pub rgba: Option<[f64; 4]>,
+}
+
+/// The immutable robot model. Build it with [`ModelBuilder`] or a loader in [`crate::io`].
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub name: String,
+    pub nq: usize,
+    pub nv: usize,
+    /// Moving joints, one per body, in depth-first order.
+    pub joints: Vec<Joint>,
+    /// `parent[i]` is the parent body of body i (`None`: the world); `parent[i] < i`.
+    pub parent: Vec<Option<usize>>,
+    /// Merged inertia of each body, in its body (joint) frame.
+    pub inertias: Vec<Inertia>,
+    /// Name of the link each body is (the child link of its joint).
+    pub body_names: Vec<String>,
+    /// Every frame: links, joints, user frames.
+    pub frames: Vec<Frame>,
+    pub(crate) frame_index: HashMap<String, usize>,
+    /// Gravity in the world frame.
+    pub gravity: Vec3,
+    /// Position limits (nq); ±∞ where unbounded. A floating base gets ±∞ (position) and ±1 (quaternion).
+    pub lower: Vec<f64>,
+    pub upper: Vec<f64>,
+    /// Velocity and effort limits (nv); ∞ where none is given.
+    pub velocity_limit: Vec<f64>,
+    pub effort_limit: Vec<f64>,
+    pub visuals: Vec<Visual>,
+    /// Sum of the masses of all links, including those fixed to the world.
+    pub total_mass: f64,
+    /// `true` when the first joint is a floating base.
+    pub floating_base: bool,
+    /// Where the model came from (file path, built-in name, ...), for summaries.
+    pub source: String,
+}
+
+impl Model {
+    /// Number of bodies (= moving joints).
+    #[inline]
+    pub fn nbodies(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Names of the joints that have coordinates, in q order.
+    pub fn joint_names(&self) -> Vec<String> {
+        self.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    pub fn frame_names(&self) -> Vec<String> {
+        self.frames.iter().map(|f| f.name.clone()).collect()
+    }
+
+    /// Index of a frame by name, or [`Error::UnknownFrame`] listing the known names.
+    pub fn frame_id(&self, name: &str) -> Result<usize> {
+        self.frame_index
+            .get(name)
+            .copied()
+            .ok_or_else(|| Error::UnknownFrame { name: name.to_string(), known: self.frame_names() })
+    }
+
+    /// Checks a frame index.
+    #[inline]
+    pub fn check_frame(&self, frame: usize) -> Result<()> {
+        if frame < self.frames.len() {
+            Ok(())
+        } else {
+            Err(Error::FrameIndex { index: frame, count: self.frames.len() })
+        }
+    }
+
+    /// Whether body `ancestor` is `body` or one of its ancestors.
+    pub fn is_ancestor(&self, ancestor: usize, body: usize) -> bool {
+        let mut b = Some(body);
+        while let Some(i) = b {
+            if i == ancestor {
+                return true;
+            }
+            if i < ancestor {
+                return false;
+            }
+            b = self.parent[i];
+        }
+        false
+    }
+
+    /// Adds a user frame (name, parent frame, placement in the parent frame); returns its index.
+    pub fn add_frame(&mut self, name: &str, parent_frame: &str, placement: Transform) -> Result<usize> {
+        if self.frame_index.contains_key(name) {
+            return Err(Error::InvalidModel(format!("a frame named '{name}' exists already")));
+        }
+        if !placement.is_finite() {
+            return Err(Error::InvalidModel(format!("frame '{name}': placement is not finite")));
+        }
+        let p = self.frame_id(parent_frame)?;
+        let parent = &self.frames[p];
+        let frame = Frame {
+            name: name.to_string(),
+            kind: FrameKind::User,
+            body: parent.body,
+            placement: parent.placement.compose(&placement),
+        };
+        self.frames.push(frame);
+        let id = self.frames.len() - 1;
+        self.frame_index.insert(name.to_string(), id);
+        Ok(id)
+    }
+
+    /// Mass of body i (merged).
+    pub fn body_mass(&self, i: usize) -> f64 {
+        self.inertias[i].mass
+    }
+
+    /// A readable summary: name, dof, joints with kinds and limits, masses, frames.
+    pub fn summary(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "Robot '{}': nq = {}, nv = {}, {} bodies, {} frames, total mass {:.3} kg{}",
+            self.name,
+            self.nq,
+            self.nv,
+            self.nbodies(),
+            self.frames.len(),
+            self.total_mass,
+            if self.floating_base { ", floating base" } else { ", fixed base" }
+        );
+        if !self.source.is_empty() {
+            let _ = writeln!(s, "  source: {}", self.source);
+        }
+        let _ = writeln!(s, "  joints (q order):");
+        for (i, j) in self.joints.iter().enumerate() {
+            let parent = match self.parent[i] {
+                Some(p) => self.body_names[p].as_str(),
+                None => "world",
+            };
+            let lim = if j.nq == 1 {
+                let (lo, hi) = (self.lower[j.idx_q], self.upper[j.idx_q]);
+                if lo.is_finite() || hi.is_finite() {
+                    format!(" [{lo:.4}, {hi:.4}]")
+                } else {
+                    " (unbounded)".to_string()
+                }
+            } else {
+                String::new()
+            };
+            let _ = writeln!(
+                s,
+                "    {:>2} {:<24} {:<10} q[{}..{}]{}  {} -> {} (mass {:.3} kg)",
+                i,
+                j.name,
+                j.kind.name(),
+                j.idx_q,
+                j.idx_q + j.nq,
+                lim,
+                parent,
+                self.body_names[i],
+                self.inertias[i].mass
+            );
+        }
+        let _ = writeln!(s, "  gravity: [{}, {}, {}]", self.gravity.x, self.gravity.y, self.gravity.z);
+        s
+    }
+}
+
+/// Classifies an axis as ±X, ±Y, ±Z (exactly) or general. Negative axes stay general.
+pub(crate) fn classify_axis(axis: &Vec3) -> AxisKind {
+    if axis.y == 0.0 && axis.z == 0.0 && axis.x == 1.0 {
+        AxisKind::X
+    } else if axis.x == 0.0 && axis.z == 0.0 && axis.y == 1.0 {
+        AxisKind::Y
+    } else if axis.x == 0.0 && axis.y == 0.0 && axis.z == 1.0 {
+        AxisKind::Z
+    } else {
+        AxisKind::General
+    }
+}
+
+/// Checks a body's inertia: finite, non-negative mass, and for a massive body a
+/// symmetric rotational inertia whose principal moments are non-negative and obey
+/// the triangle inequality (a point mass, all moments zero, is accepted).
+pub fn validate_inertia(body: &str, i: &Inertia) -> Result<()> {
+    let err = |m: String| Err(Error::Inertia { body: body.to_string(), message: m });
+    if !i.mass.is_finite() || !i.com.iter().all(|x| x.is_finite()) || !i.inertia_com.iter().all(|x| x.is_finite()) {
+        return err("non-finite value".into());
+    }
+    if i.mass < 0.0 {
+        return err(format!("negative mass {}", i.mass));
+    }
+    let m: &Mat3 = &i.inertia_com;
+    let scale = m.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1e-300);
+    if (m - m.transpose()).iter().any(|x| x.abs() > 1e-9 * scale) {
+        return err("rotational inertia is not symmetric".into());
+    }
+    if i.mass == 0.0 && m.iter().all(|x| *x == 0.0) {
+        return Ok(());
+    }
+    let eig = m.symmetric_eigenvalues();
+    let tol = 1e-9 * scale;
+    let (a, b, c) = (eig[0], eig[1], eig[2]);
+    if a < -tol || b < -tol || c < -tol {
+        return err(format!(
+            "rotational inertia is not positive definite (principal moments {a:.6e}, {b:.6e}, {c:.6e})"
+        ));
+    }
+    if a + b < c - tol || a + c < b - tol || b + c < a - tol {
+        return err(format!(
+            "principal moments {a:.6e}, {b:.6e}, {c:.6e} violate the triangle inequality"
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,14 @@
+//! Operational space: generalized inverses, task representations E(x), task
+//! Jacobians, singularity analysis, inverse kinematics, and Λ, μ, p, J̄, N.
+
+use crate::model::Model;
+
+/// Workspace of the operational-space algorithms (preallocated by [`crate::Data::new`]).
+#[derive(Clone, Debug, Default)]
+pub struct OpspaceData {}
+
+impl OpspaceData {
+    pub fn new(_model: &Model) -> Self {
+        OpspaceData {}
+    }
+}

@@ -1,0 +1,1 @@
+//! Simulation: integrators, environment contact, logs.
