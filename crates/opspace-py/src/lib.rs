@@ -1,1 +1,17 @@
+//! Python bindings of opspace: conversion to and from numpy, errors to
+//! exceptions, the GIL. No algorithm lives here.
 
+pub mod convert;
+pub mod robot;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<robot::PyRobot>()?;
+    m.add_class::<robot::ModelHandle>()?;
+    m.add_function(wrap_pyfunction!(robot::load_builtin, m)?)?;
+    m.add_function(wrap_pyfunction!(robot::builtin_names, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

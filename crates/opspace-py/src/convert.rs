@@ -1,0 +1,330 @@
+//! Conversions between numpy and the core, errors to exceptions, and the
+//! batching machinery every binding uses.
+//!
+//! A binding describes its inputs (name, Python object, width) and its output
+//! shapes, and gives a closure `f(model, data, inputs, outputs)` that computes
+//! one item. [`run`] then calls it once (1-D inputs) or, for 2-D inputs of
+//! shape (N, width), N times in parallel on all cores with the GIL released,
+//! each thread with its own `Data`; outputs are stacked on a leading axis.
+
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use opspace::{Data, Model};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyString, PyType};
+use rayon::prelude::*;
+
+static ERRORS: PyOnceLock<Py<PyModule>> = PyOnceLock::new();
+static ASCONTIGUOUS: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+
+/// The exception class (in `opspace._errors`) of each error variant.
+fn class_name(e: &opspace::Error) -> &'static str {
+    use opspace::Error::*;
+    match e {
+        Xml { .. } | Urdf { .. } => "UrdfError",
+        Topology(_) | Inertia { .. } | InvalidModel(_) | Dh { .. } => "ModelError",
+        Shape { .. } => "ShapeError",
+        NonFinite { .. } => "NonFiniteError",
+        UnknownFrame { .. } | FrameIndex { .. } => "FrameError",
+        UnknownModel { .. } => "UnknownModelError",
+        InvalidArgument { .. } => "InvalidArgumentError",
+        Singular(_) => "SingularityError",
+        Io { .. } => "FileError",
+        Diverged { .. } => "SimulationDiverged",
+    }
+}
+
+/// Builds the Python exception of a core error (with an optional prefix such as
+/// the batch item).
+pub fn to_pyerr(e: &opspace::Error, prefix: Option<String>) -> PyErr {
+    let msg = match prefix {
+        Some(p) => format!("{p}: {e}"),
+        None => e.to_string(),
+    };
+    error_of_class(class_name(e), msg)
+}
+
+/// Builds an exception of the named class of `opspace._errors`.
+pub fn error_of_class(class: &str, msg: String) -> PyErr {
+    Python::attach(|py| {
+        let module = match ERRORS.get_or_try_init(py, || py.import("opspace._errors").map(|m| m.unbind())) {
+            Ok(m) => m.bind(py).clone(),
+            Err(err) => return err,
+        };
+        match module.getattr(class).and_then(|c| c.cast_into::<PyType>().map_err(PyErr::from)) {
+            Ok(cls) => PyErr::from_type(cls, msg),
+            Err(err) => err,
+        }
+    })
+}
+
+/// `result.py()?` turns a core error into its Python exception.
+pub trait PyResultExt<T> {
+    fn py(self) -> PyResult<T>;
+}
+impl<T> PyResultExt<T> for opspace::Result<T> {
+    #[inline]
+    fn py(self) -> PyResult<T> {
+        self.map_err(|e| to_pyerr(&e, None))
+    }
+}
+
+/// A C-contiguous float64 numpy array of `obj` (no copy when it already is one).
+pub fn as_f64_array<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
+        if a.is_c_contiguous() {
+            return Ok(a.clone());
+        }
+    }
+    let py = obj.py();
+    let f = ASCONTIGUOUS.get_or_try_init(py, || -> PyResult<Py<PyAny>> {
+        Ok(py.import("numpy")?.getattr("ascontiguousarray")?.unbind())
+    })?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("dtype", "float64")?;
+    let converted = f
+        .bind(py)
+        .call((obj,), Some(&kwargs))
+        .map_err(|e| error_of_class("InvalidArgumentError", format!("{name}: expected an array of numbers ({e})")))?;
+    converted
+        .cast_into::<PyArrayDyn<f64>>()
+        .map_err(|_| error_of_class("InvalidArgumentError", format!("{name}: expected an array of numbers")))
+}
+
+/// One input of a binding: its name (for errors), the object, its width.
+pub struct Input<'a, 'py> {
+    pub name: &'a str,
+    pub obj: &'a Bound<'py, PyAny>,
+    pub width: usize,
+}
+
+pub fn input<'a, 'py>(name: &'a str, obj: &'a Bound<'py, PyAny>, width: usize) -> Input<'a, 'py> {
+    Input { name, obj, width }
+}
+
+fn shape_str(s: &[usize]) -> String {
+    match s.len() {
+        1 => format!("({},)", s[0]),
+        _ => format!("({})", s.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", ")),
+    }
+}
+
+/// Checked inputs: `batch` is None for single items, Some(N) for stacks.
+pub struct Prepared<'py> {
+    pub batch: Option<usize>,
+    pub arrays: Vec<(Bound<'py, PyArrayDyn<f64>>, usize)>,
+}
+
+/// Converts and checks the shapes of the inputs: each is (width,) or (N, width), all alike.
+pub fn prepare<'py>(inputs: &[Input<'_, 'py>]) -> PyResult<Prepared<'py>> {
+    let mut batch: Option<Option<usize>> = None;
+    let mut arrays = Vec::with_capacity(inputs.len());
+    for inp in inputs {
+        let a = as_f64_array(inp.name, inp.obj)?;
+        let shape = a.shape();
+        let this = match shape.len() {
+            1 if shape[0] == inp.width => None,
+            2 if shape[1] == inp.width => Some(shape[0]),
+            _ => {
+                return Err(error_of_class(
+                    "ShapeError",
+                    format!("{}: expected shape ({},) or (N, {}), got {}", inp.name, inp.width, inp.width, shape_str(shape)),
+                ))
+            }
+        };
+        match batch {
+            None => batch = Some(this),
+            Some(b) if b != this => {
+                let first = inputs[0].name;
+                return Err(error_of_class(
+                    "ShapeError",
+                    format!(
+                        "{} and {} must both be single or both batches of the same length: got {} and {}",
+                        first,
+                        inp.name,
+                        shape_str(arrays.first().map(|(x, _): &(Bound<'py, PyArrayDyn<f64>>, usize)| x.shape()).unwrap_or(&[])),
+                        shape_str(shape)
+                    ),
+                ));
+            }
+            _ => {}
+        }
+        arrays.push((a, inp.width));
+    }
+    Ok(Prepared { batch: batch.flatten(), arrays })
+}
+
+struct SendPtr(*mut f64);
+unsafe impl Send for SendPtr {}
+unsafe impl Sync for SendPtr {}
+
+fn guarded<F: FnOnce() -> opspace::Result<()>>(f: F) -> opspace::Result<()> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".into());
+            Err(opspace::Error::invalid("internal error (please report)", msg))
+        }
+    }
+}
+
+/// Runs `f` on single or batched inputs; returns one numpy array per output shape.
+///
+/// `f(model, data, inputs, outputs)`: `inputs[k]` is the k-th input item,
+/// `outputs[k]` the k-th output item (row-major, of `out_shapes[k]`).
+pub fn run_multi<'py, F>(
+    py: Python<'py>,
+    model: &Model,
+    data: &mut Data,
+    prepared: &Prepared<'py>,
+    out_shapes: &[&[usize]],
+    f: F,
+) -> PyResult<Vec<Bound<'py, PyArrayDyn<f64>>>>
+where
+    F: Fn(&Model, &mut Data, &[&[f64]], &mut [&mut [f64]]) -> opspace::Result<()> + Sync,
+{
+    let sizes: Vec<usize> = out_shapes.iter().map(|s| s.iter().product()).collect();
+    match prepared.batch {
+        None => {
+            let outs: Vec<Bound<'py, PyArrayDyn<f64>>> =
+                out_shapes.iter().map(|s| PyArrayDyn::<f64>::zeros(py, s.to_vec(), false)).collect();
+            // SAFETY: the arrays are C-contiguous; we hold the GIL and the outputs are fresh.
+            let ins: Vec<&[f64]> = prepared.arrays.iter().map(|(a, _)| unsafe { a.as_slice().expect("contiguous") }).collect();
+            let mut outs_sl: Vec<&mut [f64]> = outs.iter().map(|a| unsafe { a.as_slice_mut().expect("contiguous") }).collect();
+            guarded(|| f(model, data, &ins, &mut outs_sl)).py()?;
+            Ok(outs)
+        }
+        Some(n) => {
+            let outs: Vec<Bound<'py, PyArrayDyn<f64>>> = out_shapes
+                .iter()
+                .map(|s| {
+                    let mut d = vec![n];
+                    d.extend_from_slice(s);
+                    PyArrayDyn::<f64>::zeros(py, d, false)
+                })
+                .collect();
+            let inputs: Vec<(Vec<f64>, usize)> = prepared
+                .arrays
+                .iter()
+                .map(|(a, w)| (unsafe { a.as_slice().expect("contiguous") }.to_vec(), *w))
+                .collect();
+            let ptrs: Vec<SendPtr> = outs.iter().map(|a| SendPtr(unsafe { a.as_slice_mut().expect("contiguous") }.as_mut_ptr())).collect();
+            let result = py.detach(|| {
+                (0..n).into_par_iter().with_min_len(8).try_for_each_init(
+                    || Data::new(model),
+                    |d, k| {
+                        let ins: Vec<&[f64]> = inputs.iter().map(|(v, w)| &v[k * w..(k + 1) * w]).collect();
+                        // SAFETY: item k writes only its own disjoint slice of each output.
+                        let mut outs_sl: Vec<&mut [f64]> = ptrs
+                            .iter()
+                            .zip(&sizes)
+                            .map(|(p, &s)| unsafe { std::slice::from_raw_parts_mut(p.0.add(k * s), s) })
+                            .collect();
+                        guarded(|| f(model, d, &ins, &mut outs_sl)).map_err(|e| (k, e))
+                    },
+                )
+            });
+            if let Err((k, e)) = result {
+                return Err(to_pyerr(&e, Some(format!("batch item {k}"))));
+            }
+            Ok(outs)
+        }
+    }
+}
+
+/// [`run_multi`] with one output.
+pub fn run<'py, F>(
+    py: Python<'py>,
+    model: &Model,
+    data: &mut Data,
+    prepared: &Prepared<'py>,
+    out_shape: &[usize],
+    f: F,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+where
+    F: Fn(&Model, &mut Data, &[&[f64]], &mut [f64]) -> opspace::Result<()> + Sync,
+{
+    let mut v = run_multi(py, model, data, prepared, &[out_shape], |m, d, i, o| f(m, d, i, &mut *o[0]))?;
+    Ok(v.pop().expect("one output"))
+}
+
+/// [`run`] for a scalar result: a float for single inputs, an (N,) array for batches.
+pub fn run_scalar<'py, F>(py: Python<'py>, model: &Model, data: &mut Data, prepared: &Prepared<'py>, f: F) -> PyResult<Bound<'py, PyAny>>
+where
+    F: Fn(&Model, &mut Data, &[&[f64]]) -> opspace::Result<f64> + Sync,
+{
+    let batch = prepared.batch.is_some();
+    let a = run(py, model, data, prepared, &[], |m, d, i, o| {
+        o[0] = f(m, d, i)?;
+        Ok(())
+    })?;
+    if batch {
+        Ok(a.into_any())
+    } else {
+        let x: f64 = unsafe { a.as_slice()? }[0];
+        Ok(x.into_pyobject(py)?.into_any())
+    }
+}
+
+/// A frame argument: a name or an index.
+pub fn frame_arg(model: &Model, frame: &Bound<'_, PyAny>) -> PyResult<usize> {
+    if let Ok(s) = frame.cast::<PyString>() {
+        return model.frame_id(&s.to_cow()?).py();
+    }
+    if let Ok(i) = frame.extract::<usize>() {
+        model.check_frame(i).py()?;
+        return Ok(i);
+    }
+    Err(error_of_class("InvalidArgumentError", "frame: expected a frame name (str) or index (int)".to_string()))
+}
+
+/// A fixed-size float vector argument (e.g. a point), checked for shape and finiteness.
+pub fn vec_arg<const N: usize>(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<[f64; N]> {
+    let a = as_f64_array(name, obj)?;
+    let s = unsafe { a.as_slice()? };
+    if a.ndim() != 1 || s.len() != N {
+        return Err(error_of_class("ShapeError", format!("{name}: expected shape ({N},), got {}", shape_str(a.shape()))));
+    }
+    opspace::error::check_finite(name, s).py()?;
+    let mut out = [0.0; N];
+    out.copy_from_slice(s);
+    Ok(out)
+}
+
+/// A (rows, cols) float matrix argument, row-major, checked for shape and finiteness.
+pub fn matrix_arg(name: &str, obj: &Bound<'_, PyAny>, rows: Option<usize>, cols: Option<usize>) -> PyResult<nalgebra::DMatrix<f64>> {
+    let a = as_f64_array(name, obj)?;
+    let shape = a.shape().to_vec();
+    let want = format!(
+        "({}, {})",
+        rows.map_or("m".to_string(), |r| r.to_string()),
+        cols.map_or("n".to_string(), |c| c.to_string())
+    );
+    if shape.len() != 2 || rows.is_some_and(|r| r != shape[0]) || cols.is_some_and(|c| c != shape[1]) {
+        return Err(error_of_class("ShapeError", format!("{name}: expected shape {want}, got {}", shape_str(&shape))));
+    }
+    let s = unsafe { a.as_slice()? };
+    opspace::error::check_finite(name, s).py()?;
+    Ok(nalgebra::DMatrix::from_row_slice(shape[0], shape[1], s))
+}
+
+/// Writes a column-major nalgebra matrix into a row-major output slice.
+#[inline]
+pub fn write_row_major(m: &nalgebra::DMatrix<f64>, out: &mut [f64]) {
+    let (r, c) = m.shape();
+    for i in 0..r {
+        for j in 0..c {
+            out[i * c + j] = m[(i, j)];
+        }
+    }
+}
+
+/// A mutable nalgebra view of a row-major (rows, cols) output slice.
+#[inline]
+pub fn row_major_view(out: &mut [f64], rows: usize, cols: usize) -> nalgebra::DMatrixViewMut<'_, f64, nalgebra::Dyn, nalgebra::Dyn> {
+    nalgebra::DMatrixViewMut::from_slice_with_strides_mut(out, rows, cols, cols, 1)
+}

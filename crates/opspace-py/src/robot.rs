@@ -1,0 +1,414 @@
+//! The `Robot` class: construction, model facts, configurations and kinematics.
+
+use crate::convert::{error_of_class, frame_arg, input, matrix_arg, prepare, row_major_view, run, vec_arg, PyResultExt};
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
+use opspace::kinematics::{self, Expressed};
+use opspace::model::{FrameKind, Geometry};
+use opspace::spatial::{Transform, Vec3};
+use opspace::{Data, Model};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyType};
+use std::sync::Arc;
+
+/// An opaque handle that carries a built model into `Robot.__new__`.
+#[pyclass(module = "opspace._core", frozen)]
+pub struct ModelHandle(pub Arc<Model>);
+
+/// A robot model with its workspace. Build one with `Robot.from_urdf`,
+/// `Robot.from_urdf_string`, `Robot.from_dh` or `opspace.models.load`.
+#[pyclass(name = "Robot", module = "opspace._core", subclass)]
+pub struct PyRobot {
+    pub model: Arc<Model>,
+    pub data: Data,
+}
+
+impl PyRobot {
+    pub fn from_model(model: Model) -> Self {
+        let data = Data::new(&model);
+        PyRobot { model: Arc::new(model), data }
+    }
+    /// Instantiates `cls` (Robot or a Python subclass) around a model.
+    pub fn instantiate<'py>(cls: &Bound<'py, PyType>, model: Model) -> PyResult<Bound<'py, PyAny>> {
+        let h = Py::new(cls.py(), ModelHandle(Arc::new(model)))?;
+        cls.call1((h,))
+    }
+}
+
+fn expressed_arg(s: &str) -> PyResult<Expressed> {
+    s.parse::<Expressed>().py()
+}
+
+fn point_arg(point: Option<&Bound<'_, PyAny>>) -> PyResult<Vec3> {
+    Ok(match point {
+        Some(p) => {
+            let a = vec_arg::<3>("point", p)?;
+            Vec3::new(a[0], a[1], a[2])
+        }
+        None => Vec3::zeros(),
+    })
+}
+
+pub fn transform_to_slice(x: &Transform, out: &mut [f64]) {
+    let h = x.to_homogeneous();
+    for i in 0..4 {
+        for j in 0..4 {
+            out[i * 4 + j] = h[(i, j)];
+        }
+    }
+}
+
+pub fn transform_from_matrix(name: &str, m: &nalgebra::DMatrix<f64>) -> PyResult<Transform> {
+    let rot = m.fixed_view::<3, 3>(0, 0).into_owned();
+    let trans = m.fixed_view::<3, 1>(0, 3).into_owned();
+    if (rot.transpose() * rot - nalgebra::Matrix3::identity()).amax() > 1e-6 || rot.determinant() < 0.0 {
+        return Err(error_of_class("InvalidArgumentError", format!("{name}: the rotation part is not a rotation matrix")));
+    }
+    Ok(Transform::new(rot, trans))
+}
+
+#[pymethods]
+impl PyRobot {
+    #[new]
+    fn new(handle: &Bound<'_, PyAny>) -> PyResult<Self> {
+        match handle.cast::<ModelHandle>() {
+            Ok(h) => {
+                let model = h.get().0.clone();
+                let data = Data::new(&model);
+                Ok(PyRobot { model, data })
+            }
+            Err(_) => Err(pyo3::exceptions::PyTypeError::new_err(
+                "build a Robot with Robot.from_urdf(path), Robot.from_urdf_string(xml), Robot.from_dh(rows) or opspace.models.load(name)",
+            )),
+        }
+    }
+
+    /// Name of the robot.
+    #[getter]
+    fn name(&self) -> String {
+        self.model.name.clone()
+    }
+    /// Size of the configuration vector q.
+    #[getter]
+    fn nq(&self) -> usize {
+        self.model.nq
+    }
+    /// Size of the velocity vector v (degrees of freedom).
+    #[getter]
+    fn nv(&self) -> usize {
+        self.model.nv
+    }
+    /// Whether the robot has a floating base (q[0:7] = position, scalar-first quaternion).
+    #[getter]
+    fn floating_base(&self) -> bool {
+        self.model.floating_base
+    }
+    /// The joints that have coordinates, in q order (a floating base first).
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.model.joint_names()
+    }
+    /// Every frame: URDF links, joints, user frames.
+    #[getter]
+    fn frame_names(&self) -> Vec<String> {
+        self.model.frame_names()
+    }
+    /// Names of the link frames only.
+    #[getter]
+    fn link_names(&self) -> Vec<String> {
+        self.model.frames.iter().filter(|f| f.kind == FrameKind::Link).map(|f| f.name.clone()).collect()
+    }
+    /// Sum of the masses of all links (kg).
+    #[getter]
+    fn total_mass(&self) -> f64 {
+        self.model.total_mass
+    }
+    /// Gravity in the world frame (m/s²).
+    #[getter]
+    fn gravity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.model.gravity.as_slice())
+    }
+    /// Lower position limits (nq); -inf where unbounded.
+    #[getter]
+    fn lower_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.model.lower)
+    }
+    /// Upper position limits (nq); +inf where unbounded.
+    #[getter]
+    fn upper_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.model.upper)
+    }
+    /// Velocity limits (nv); inf where none.
+    #[getter]
+    fn velocity_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.model.velocity_limit)
+    }
+    /// Effort (torque or force) limits (nv); inf where none.
+    #[getter]
+    fn effort_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.model.effort_limit)
+    }
+    /// Masses of the bodies (after merging fixed links), in joint order.
+    #[getter]
+    fn body_masses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let m: Vec<f64> = self.model.inertias.iter().map(|i| i.mass).collect();
+        PyArray1::from_vec(py, m)
+    }
+    /// Parent frame name of each frame's body ("world" for frames fixed to the world),
+    /// and the frame kind: list of (name, kind, body link name).
+    #[getter]
+    fn frames<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for f in &self.model.frames {
+            let kind = match f.kind {
+                FrameKind::Link => "link",
+                FrameKind::Joint => "joint",
+                FrameKind::User => "user",
+            };
+            let body = f.body.map_or("world".to_string(), |b| self.model.body_names[b].clone());
+            list.append((f.name.clone(), kind, body))?;
+        }
+        Ok(list)
+    }
+    /// Parent body of each joint's body: list of (joint, kind, parent link, child link).
+    #[getter]
+    fn tree<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for (i, j) in self.model.joints.iter().enumerate() {
+            let parent = self.model.parent[i].map_or("world".to_string(), |p| self.model.body_names[p].clone());
+            list.append((j.name.clone(), j.kind.name(), parent, self.model.body_names[i].clone()))?;
+        }
+        Ok(list)
+    }
+    /// Visual elements for viewers: dicts with frame, origin (4x4 in that frame),
+    /// type (box, cylinder, sphere, mesh) and its parameters, rgba.
+    #[getter]
+    fn visuals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for v in &self.model.visuals {
+            let d = PyDict::new(py);
+            d.set_item("frame", self.model.frames[v.frame].name.clone())?;
+            let mut o = [0.0; 16];
+            transform_to_slice(&v.origin, &mut o);
+            let arr = PyArray1::from_slice(py, &o).reshape([4, 4])?;
+            d.set_item("origin", arr)?;
+            match &v.geometry {
+                Geometry::Box { size } => {
+                    d.set_item("type", "box")?;
+                    d.set_item("size", size.to_vec())?;
+                }
+                Geometry::Cylinder { radius, length } => {
+                    d.set_item("type", "cylinder")?;
+                    d.set_item("radius", *radius)?;
+                    d.set_item("length", *length)?;
+                }
+                Geometry::Sphere { radius } => {
+                    d.set_item("type", "sphere")?;
+                    d.set_item("radius", *radius)?;
+                }
+                Geometry::Mesh { filename, path, scale } => {
+                    d.set_item("type", "mesh")?;
+                    d.set_item("filename", filename.clone())?;
+                    d.set_item("path", path.clone())?;
+                    d.set_item("scale", scale.to_vec())?;
+                }
+            }
+            d.set_item("rgba", v.rgba.map(|c| c.to_vec()))?;
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
+    /// A readable summary of the model.
+    fn summary(&self) -> String {
+        self.model.summary()
+    }
+    fn __str__(&self) -> String {
+        self.model.summary()
+    }
+    fn __repr__(&self) -> String {
+        format!("<opspace.Robot '{}' nq={} nv={} frames={}>", self.model.name, self.model.nq, self.model.nv, self.model.frames.len())
+    }
+
+    /// Adds a frame `name` attached to `parent` (a frame name) at `placement` (4x4,
+    /// default identity) in the parent frame. Returns its index.
+    #[pyo3(signature = (name, parent, placement=None))]
+    fn add_frame(&mut self, name: &str, parent: &str, placement: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
+        let x = match placement {
+            Some(p) => transform_from_matrix("placement", &matrix_arg("placement", p, Some(4), Some(4))?)?,
+            None => Transform::identity(),
+        };
+        let mut m = (*self.model).clone();
+        let id = m.add_frame(name, parent, x).py()?;
+        self.data = Data::new(&m);
+        self.model = Arc::new(m);
+        Ok(id)
+    }
+
+    /// The neutral configuration (zeros clamped into limits; identity base pose).
+    fn neutral<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.model.neutral())
+    }
+
+    /// A configuration drawn uniformly within the limits, reproducible by `seed`.
+    /// With `n`, an (n, nq) array of n configurations.
+    #[pyo3(signature = (seed=0, n=None))]
+    fn random_configuration<'py>(&self, py: Python<'py>, seed: u64, n: Option<usize>) -> PyResult<Bound<'py, PyAny>> {
+        match n {
+            None => Ok(PyArray1::from_vec(py, self.model.random_configuration(seed)).into_any()),
+            Some(n) => {
+                let mut rng = opspace::rng::Rng::new(seed);
+                let mut all = Vec::with_capacity(n * self.model.nq);
+                for _ in 0..n {
+                    all.extend(self.model.random_configuration_with(&mut rng));
+                }
+                Ok(PyArray1::from_vec(py, all).reshape([n, self.model.nq])?.into_any())
+            }
+        }
+    }
+
+    /// `q ⊕ v·dt` on the configuration manifold (quaternion-aware). Batchable.
+    #[pyo3(signature = (q, v, dt=1.0))]
+    fn integrate<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>, v: &Bound<'py, PyAny>, dt: f64) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let p = prepare(&[input("q", q, self.model.nq), input("v", v, self.model.nv)])?;
+        run(py, &self.model, &mut self.data, &p, &[self.model.nq], |m, _d, i, o| m.integrate(i[0], i[1], dt, o))
+    }
+
+    /// The velocity v with `integrate(q0, v, 1) == q1`. Batchable.
+    fn difference<'py>(&mut self, py: Python<'py>, q0: &Bound<'py, PyAny>, q1: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let p = prepare(&[input("q0", q0, self.model.nq), input("q1", q1, self.model.nq)])?;
+        run(py, &self.model, &mut self.data, &p, &[self.model.nv], |m, _d, i, o| m.difference(i[0], i[1], o))
+    }
+
+    /// World pose (4x4 homogeneous matrix) of `frame` (name or index) at q. Batchable.
+    fn frame_pose<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>, frame: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = frame_arg(&self.model, frame)?;
+        let p = prepare(&[input("q", q, self.model.nq)])?;
+        run(py, &self.model, &mut self.data, &p, &[4, 4], |m, d, i, o| {
+            kinematics::forward_kinematics(m, d, i[0])?;
+            transform_to_slice(&kinematics::frame_pose(m, d, f)?, o);
+            Ok(())
+        })
+    }
+
+    /// World poses of every frame, (nframes, 4, 4), in `frame_names` order. Batchable.
+    fn frame_poses<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let nf = self.model.frames.len();
+        let p = prepare(&[input("q", q, self.model.nq)])?;
+        run(py, &self.model, &mut self.data, &p, &[nf, 4, 4], |m, d, i, o| {
+            kinematics::forward_kinematics(m, d, i[0])?;
+            kinematics::update_frames(m, d);
+            for (k, x) in d.o_m_f.iter().enumerate() {
+                transform_to_slice(x, &mut o[16 * k..16 * (k + 1)]);
+            }
+            Ok(())
+        })
+    }
+
+    /// Jacobian (6, nv), rows [linear; angular], of the origin of `frame` (or of
+    /// `point`, given in frame coordinates), expressed in "world" (⁰J) or "local"
+    /// (¹J) axes. Batchable: q of shape (N, nq) gives (N, 6, nv).
+    #[pyo3(signature = (q, frame, expressed="world", point=None))]
+    fn jacobian<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        expressed: &str,
+        point: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = frame_arg(&self.model, frame)?;
+        let e = expressed_arg(expressed)?;
+        let pt = point_arg(point)?;
+        let nv = self.model.nv;
+        let p = prepare(&[input("q", q, self.model.nq)])?;
+        run(py, &self.model, &mut self.data, &p, &[6, nv], |m, d, i, o| {
+            kinematics::forward_kinematics(m, d, i[0])?;
+            kinematics::frame_jacobian(m, d, f, &pt, e, &mut row_major_view(o, 6, nv))
+        })
+    }
+
+    /// J̇q̇ (6,): the classical acceleration of the frame origin (or `point`) and
+    /// the angular acceleration at q̈ = 0, in the Jacobian's expression. Batchable.
+    #[pyo3(signature = (q, v, frame, expressed="world", point=None))]
+    fn jacobian_dot_times_v<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        expressed: &str,
+        point: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = frame_arg(&self.model, frame)?;
+        let e = expressed_arg(expressed)?;
+        let pt = point_arg(point)?;
+        let p = prepare(&[input("q", q, self.model.nq), input("v", v, self.model.nv)])?;
+        run(py, &self.model, &mut self.data, &p, &[6], |m, d, i, o| {
+            kinematics::forward_kinematics_with_velocity(m, d, i[0], i[1])?;
+            o.copy_from_slice(kinematics::frame_jacobian_dot_times_v(m, d, f, &pt, e)?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// J̇ (6, nv), the time derivative of the Jacobian matrix in the chosen expression. Batchable.
+    #[pyo3(signature = (q, v, frame, expressed="world", point=None))]
+    fn jacobian_dot<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        expressed: &str,
+        point: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = frame_arg(&self.model, frame)?;
+        let e = expressed_arg(expressed)?;
+        let pt = point_arg(point)?;
+        let nv = self.model.nv;
+        let p = prepare(&[input("q", q, self.model.nq), input("v", v, self.model.nv)])?;
+        run(py, &self.model, &mut self.data, &p, &[6, nv], |m, d, i, o| {
+            kinematics::forward_kinematics_with_velocity(m, d, i[0], i[1])?;
+            kinematics::frame_jacobian_dot(m, d, f, &pt, e, &mut row_major_view(o, 6, nv))
+        })
+    }
+
+    /// Frame velocity J q̇ (6,) = [linear; angular] in the chosen expression. Batchable.
+    #[pyo3(signature = (q, v, frame, expressed="world", point=None))]
+    fn frame_velocity<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        expressed: &str,
+        point: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let f = frame_arg(&self.model, frame)?;
+        let e = expressed_arg(expressed)?;
+        let pt = point_arg(point)?;
+        let p = prepare(&[input("q", q, self.model.nq), input("v", v, self.model.nv)])?;
+        run(py, &self.model, &mut self.data, &p, &[6], |m, d, i, o| {
+            kinematics::forward_kinematics_with_velocity(m, d, i[0], i[1])?;
+            o.copy_from_slice(kinematics::frame_velocity(m, d, f, &pt, e)?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Index of a frame by name.
+    fn frame_index(&self, name: &str) -> PyResult<usize> {
+        self.model.frame_id(name).py()
+    }
+}
+
+/// Built-in model constructor used by `opspace.models.load`.
+#[pyfunction]
+pub fn load_builtin<'py>(cls: &Bound<'py, PyType>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+    let m = opspace::io::models::load(name).py()?;
+    PyRobot::instantiate(cls, m)
+}
+
+/// Names of the built-in models.
+#[pyfunction]
+pub fn builtin_names() -> Vec<&'static str> {
+    opspace::io::models::NAMES.to_vec()
+}

@@ -1,0 +1,30 @@
+"""opspace: robot kinematics, dynamics and operational-space control.
+
+>>> import opspace
+>>> robot = opspace.models.load("planar_2r")
+>>> q = robot.neutral()
+>>> robot.jacobian(q, "ee").shape
+(6, 2)
+"""
+
+from ._errors import *  # noqa: F401,F403
+from ._errors import __all__ as _errors_all
+from . import _core
+from ._core import __version__
+
+
+class Robot(_core.Robot):
+    """A robot model with its workspace.
+
+    Build one with :meth:`Robot.from_urdf`, :meth:`Robot.from_urdf_string`,
+    :meth:`Robot.from_dh` or :func:`opspace.models.load`. Every method that takes
+    ``q`` also takes a batch ``q`` of shape ``(N, nq)`` and returns its results
+    stacked on a leading axis, computed in parallel with the GIL released.
+    """
+
+    __slots__ = ()
+
+
+from . import models  # noqa: E402
+
+__all__ = ["Robot", "models", "__version__"] + list(_errors_all)
