@@ -7,7 +7,11 @@
 //! shape (N, width), N times in parallel on all cores with the GIL released,
 //! each thread with its own `Data`; outputs are stacked on a leading axis.
 
+use numpy::ndarray::IxDyn;
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+
+/// Most array inputs one binding takes.
+pub const MAX_ARGS: usize = 8;
 use opspace::{Data, Model};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -117,6 +121,7 @@ pub struct Prepared<'py> {
 
 /// Converts and checks the shapes of the inputs: each is (width,) or (N, width), all alike.
 pub fn prepare<'py>(inputs: &[Input<'_, 'py>]) -> PyResult<Prepared<'py>> {
+    assert!(inputs.len() <= MAX_ARGS, "at most {MAX_ARGS} array inputs");
     let mut batch: Option<Option<usize>> = None;
     let mut arrays = Vec::with_capacity(inputs.len());
     for inp in inputs {
@@ -190,12 +195,17 @@ where
     let sizes: Vec<usize> = out_shapes.iter().map(|s| s.iter().product()).collect();
     match prepared.batch {
         None => {
+            // Fresh outputs, filled with zeros (some algorithms write only non-zero entries).
             let outs: Vec<Bound<'py, PyArrayDyn<f64>>> =
-                out_shapes.iter().map(|s| PyArrayDyn::<f64>::zeros(py, s.to_vec(), false)).collect();
+                out_shapes.iter().map(|s| PyArrayDyn::<f64>::zeros(py, IxDyn(s), false)).collect();
             // SAFETY: the arrays are C-contiguous; we hold the GIL and the outputs are fresh.
-            let ins: Vec<&[f64]> = prepared.arrays.iter().map(|(a, _)| unsafe { a.as_slice().expect("contiguous") }).collect();
+            const EMPTY: &[f64] = &[];
+            let mut ins: [&[f64]; MAX_ARGS] = [EMPTY; MAX_ARGS];
+            for (k, (a, _)) in prepared.arrays.iter().enumerate() {
+                ins[k] = unsafe { a.as_slice().expect("contiguous") };
+            }
             let mut outs_sl: Vec<&mut [f64]> = outs.iter().map(|a| unsafe { a.as_slice_mut().expect("contiguous") }).collect();
-            guarded(|| f(model, data, &ins, &mut outs_sl)).py()?;
+            guarded(|| f(model, data, &ins[..prepared.arrays.len()], &mut outs_sl)).py()?;
             Ok(outs)
         }
         Some(n) => {
@@ -204,7 +214,7 @@ where
                 .map(|s| {
                     let mut d = vec![n];
                     d.extend_from_slice(s);
-                    PyArrayDyn::<f64>::zeros(py, d, false)
+                    PyArrayDyn::<f64>::zeros(py, IxDyn(&d), false)
                 })
                 .collect();
             let inputs: Vec<(Vec<f64>, usize)> = prepared
@@ -270,10 +280,28 @@ where
     }
 }
 
+/// Remembers the last frame name looked up (holding a reference to the str
+/// object, so identity is a safe key): repeated calls with the same name skip
+/// the hash lookup.
+#[derive(Default)]
+pub struct FrameCache(Option<(Py<PyString>, usize)>);
+
 /// A frame argument: a name or an index.
 pub fn frame_arg(model: &Model, frame: &Bound<'_, PyAny>) -> PyResult<usize> {
+    frame_arg_cached(model, frame, &mut FrameCache::default())
+}
+
+/// [`frame_arg`] with a per-robot cache. The cache must be reset when the model's frames change.
+pub fn frame_arg_cached(model: &Model, frame: &Bound<'_, PyAny>, cache: &mut FrameCache) -> PyResult<usize> {
+    if let Some((s, id)) = &cache.0 {
+        if frame.is(s.bind(frame.py())) {
+            return Ok(*id);
+        }
+    }
     if let Ok(s) = frame.cast::<PyString>() {
-        return model.frame_id(&s.to_cow()?).py();
+        let id = model.frame_id(&s.to_cow()?).py()?;
+        cache.0 = Some((s.clone().unbind(), id));
+        return Ok(id);
     }
     if let Ok(i) = frame.extract::<usize>() {
         model.check_frame(i).py()?;

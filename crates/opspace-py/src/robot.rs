@@ -1,6 +1,6 @@
 //! The `Robot` class: construction, model facts, configurations and kinematics.
 
-use crate::convert::{error_of_class, frame_arg, input, matrix_arg, prepare, row_major_view, run, vec_arg, PyResultExt};
+use crate::convert::{error_of_class, frame_arg_cached, input, FrameCache, matrix_arg, prepare, row_major_view, run, vec_arg, PyResultExt};
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
 use opspace::kinematics::{self, Expressed};
 use opspace::model::{FrameKind, Geometry};
@@ -20,12 +20,17 @@ pub struct ModelHandle(pub Arc<Model>);
 pub struct PyRobot {
     pub model: Arc<Model>,
     pub data: Data,
+    pub frame_cache: FrameCache,
 }
 
 impl PyRobot {
+    /// Resolves a frame argument (name or index), with the per-robot cache.
+    pub fn frame(&mut self, frame: &Bound<'_, PyAny>) -> PyResult<usize> {
+        frame_arg_cached(&self.model, frame, &mut self.frame_cache)
+    }
     pub fn from_model(model: Model) -> Self {
         let data = Data::new(&model);
-        PyRobot { model: Arc::new(model), data }
+        PyRobot { model: Arc::new(model), data, frame_cache: FrameCache::default() }
     }
     /// Instantiates `cls` (Robot or a Python subclass) around a model.
     pub fn instantiate<'py>(cls: &Bound<'py, PyType>, model: Model) -> PyResult<Bound<'py, PyAny>> {
@@ -74,7 +79,7 @@ impl PyRobot {
             Ok(h) => {
                 let model = h.get().0.clone();
                 let data = Data::new(&model);
-                Ok(PyRobot { model, data })
+                Ok(PyRobot { model, data, frame_cache: FrameCache::default() })
             }
             Err(_) => Err(pyo3::exceptions::PyTypeError::new_err(
                 "build a Robot with Robot.from_urdf(path), Robot.from_urdf_string(xml), Robot.from_dh(rows) or opspace.models.load(name)",
@@ -241,6 +246,7 @@ impl PyRobot {
         let id = m.add_frame(name, parent, x).py()?;
         self.data = Data::new(&m);
         self.model = Arc::new(m);
+        self.frame_cache = FrameCache::default();
         Ok(id)
     }
 
@@ -281,7 +287,7 @@ impl PyRobot {
 
     /// World pose (4x4 homogeneous matrix) of `frame` (name or index) at q. Batchable.
     fn frame_pose<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>, frame: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let f = frame_arg(&self.model, frame)?;
+        let f = self.frame(frame)?;
         let p = prepare(&[input("q", q, self.model.nq)])?;
         run(py, &self.model, &mut self.data, &p, &[4, 4], |m, d, i, o| {
             kinematics::forward_kinematics(m, d, i[0])?;
@@ -316,7 +322,7 @@ impl PyRobot {
         expressed: &str,
         point: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let f = frame_arg(&self.model, frame)?;
+        let f = self.frame(frame)?;
         let e = expressed_arg(expressed)?;
         let pt = point_arg(point)?;
         let nv = self.model.nv;
@@ -339,7 +345,7 @@ impl PyRobot {
         expressed: &str,
         point: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let f = frame_arg(&self.model, frame)?;
+        let f = self.frame(frame)?;
         let e = expressed_arg(expressed)?;
         let pt = point_arg(point)?;
         let p = prepare(&[input("q", q, self.model.nq), input("v", v, self.model.nv)])?;
@@ -361,7 +367,7 @@ impl PyRobot {
         expressed: &str,
         point: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let f = frame_arg(&self.model, frame)?;
+        let f = self.frame(frame)?;
         let e = expressed_arg(expressed)?;
         let pt = point_arg(point)?;
         let nv = self.model.nv;
@@ -383,7 +389,7 @@ impl PyRobot {
         expressed: &str,
         point: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let f = frame_arg(&self.model, frame)?;
+        let f = self.frame(frame)?;
         let e = expressed_arg(expressed)?;
         let pt = point_arg(point)?;
         let p = prepare(&[input("q", q, self.model.nq), input("v", v, self.model.nv)])?;
