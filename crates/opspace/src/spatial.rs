@@ -77,7 +77,7 @@ pub fn quat_to_rot(w: f64, x: f64, y: f64, z: f64) -> Mat3 {
 
 /// Scalar-first unit quaternion `[w, x, y, z]` of a rotation matrix (w ≥ 0).
 pub fn rot_to_quat(r: &Mat3) -> [f64; 4] {
-    let q = UnitQuaternion::from_matrix(r);
+    let q = UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(*r));
     let mut out = [q.w, q.i, q.j, q.k];
     if out[0] < 0.0 {
         for c in &mut out {
@@ -85,6 +85,27 @@ pub fn rot_to_quat(r: &Mat3) -> [f64; 4] {
         }
     }
     out
+}
+
+/// Scalar-first quaternion product `a ⊗ b`.
+#[inline]
+pub fn quat_mul(a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}
+
+/// The unit quaternion `exp(θ/2 · u)` of the rotation vector `w = θ u`.
+#[inline]
+pub fn quat_exp(w: &Vec3) -> [f64; 4] {
+    let theta = w.norm();
+    let half = 0.5 * theta;
+    // sin(θ/2)/θ, with its Taylor series near 0
+    let k = if theta > 1e-8 { half.sin() / theta } else { 0.5 - theta * theta / 48.0 };
+    [half.cos(), w.x * k, w.y * k, w.z * k]
 }
 
 /// A rigid transform `(R, t)`; see the module doc for its meaning.

@@ -4,7 +4,7 @@
 use super::{JointKind, Model};
 use crate::error::{check_vector, Error, Result};
 use crate::rng::Rng;
-use crate::spatial::{axis_angle, quat_to_rot, rot_to_quat, Vec3};
+use crate::spatial::{quat_exp, quat_mul, quat_to_rot, Vec3};
 
 impl Model {
     /// Checks that `q` has nq finite entries.
@@ -88,17 +88,15 @@ impl Model {
                     let r = quat_to_rot(q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]);
                     let dp = r * Vec3::new(v[iv], v[iv + 1], v[iv + 2]) * dt;
                     let w = Vec3::new(v[iv + 3], v[iv + 4], v[iv + 5]) * dt;
-                    let angle = w.norm();
-                    let r2 = if angle > 0.0 { r * axis_angle(&(w / angle), angle) } else { r };
-                    let l = rot_to_quat(&r2);
-                    // keep the sign continuous with the input quaternion
-                    let dot = l[0] * q[iq + 3] + l[1] * q[iq + 4] + l[2] * q[iq + 5] + l[3] * q[iq + 6];
-                    let s = if dot < 0.0 { -1.0 } else { 1.0 };
+                    let l0 = [q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]];
+                    // body-axes ω: λ ← λ ⊗ exp(ω dt), renormalised against drift
+                    let l = quat_mul(&l0, &quat_exp(&w));
+                    let n = l.iter().map(|x| x * x).sum::<f64>().sqrt();
                     for k in 0..3 {
                         out[iq + k] = q[iq + k] + dp[k];
                     }
                     for k in 0..4 {
-                        out[iq + 3 + k] = s * l[k];
+                        out[iq + 3 + k] = l[k] / n;
                     }
                 }
                 JointKind::Fixed => {}
