@@ -66,3 +66,80 @@ def pin_q_from_opspace(model_pin, q):
             out.extend(q[i : i + j.nq])
             i += j.nq
     return np.array(out)
+
+
+class PinPair:
+    """The same URDF loaded in opspace and in Pinocchio, with maps between
+    their coordinates. Joints are matched by name (Pinocchio may order the
+    branches of a tree differently); the floating base is 'root_joint' in both.
+    """
+
+    def __init__(self, urdf, floating_base=False):
+        import pinocchio as pin
+
+        import opspace
+
+        self.pin = pin
+        self.robot = opspace.Robot.from_urdf(urdf, floating_base=floating_base)
+        if floating_base:
+            self.model = pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer())
+        else:
+            self.model = pin.buildModelFromUrdf(urdf)
+        self.data = self.model.createData()
+        names = list(self.robot.joint_names)
+        assert self.model.nv == self.robot.nv, (self.model.nv, self.robot.nv)
+        # for each opspace joint: (opspace idx_q, idx_v, nq, nv) and pin's (idx_q, idx_v, nq, kind)
+        self.vperm = np.zeros(self.robot.nv, dtype=int)  # opspace v index -> pin v index
+        self._qmap = []
+        oq = ov = 0
+        for name in names:
+            jid = self.model.getJointId(name)
+            assert jid < self.model.njoints, f"pin has no joint {name}"
+            j = self.model.joints[jid]
+            sn = j.shortname()
+            if "FreeFlyer" in sn:
+                nq, nv, kind = 7, 6, "free"
+            elif "RUB" in sn:
+                nq, nv, kind = 1, 1, "continuous"
+            else:
+                nq, nv, kind = j.nq, j.nv, "plain"
+            self.vperm[ov : ov + nv] = np.arange(j.idx_v, j.idx_v + nv)
+            self._qmap.append((oq, nq, j.idx_q, kind))
+            oq += nq
+            ov += nv
+
+    def q_to_pin(self, q):
+        out = np.zeros(self.model.nq)
+        for oq, nq, pq, kind in self._qmap:
+            if kind == "free":
+                p, w = q[oq : oq + 3], q[oq + 3 : oq + 7]
+                out[pq : pq + 7] = [p[0], p[1], p[2], w[1], w[2], w[3], w[0]]
+            elif kind == "continuous":
+                out[pq : pq + 2] = [np.cos(q[oq]), np.sin(q[oq])]
+            else:
+                out[pq : pq + nq] = q[oq : oq + nq]
+        return out
+
+    def v_to_pin(self, v):
+        out = np.zeros(self.model.nv)
+        out[self.vperm] = v
+        return out
+
+    def v_from_pin(self, vp):
+        """A pin v-indexed vector (or the last axis of a matrix) in opspace order."""
+        return np.asarray(vp)[..., self.vperm]
+
+    def mat_from_pin(self, M):
+        """An (nv, nv) pin matrix in opspace order."""
+        M = np.asarray(M)
+        return M[np.ix_(self.vperm, self.vperm)]
+
+    def common_frames(self):
+        """Link frames present in both (pin BODY frames)."""
+        pin = self.pin
+        mine = set(self.robot.link_names)
+        out = []
+        for f in self.model.frames:
+            if f.type == pin.FrameType.BODY and f.name in mine:
+                out.append(f.name)
+        return out
