@@ -121,8 +121,7 @@ impl Model {
                     let r0 = quat_to_rot(q0[iq + 3], q0[iq + 4], q0[iq + 5], q0[iq + 6]);
                     let r1 = quat_to_rot(q1[iq + 3], q1[iq + 4], q1[iq + 5], q1[iq + 6]);
                     let dp = r0.tr_mul(&Vec3::new(q1[iq] - q0[iq], q1[iq + 1] - q0[iq + 1], q1[iq + 2] - q0[iq + 2]));
-                    let rel = nalgebra::Rotation3::from_matrix_unchecked(r0.tr_mul(&r1));
-                    let w = rel.scaled_axis();
+                    let w = log_rotation(&r0.tr_mul(&r1));
                     for k in 0..3 {
                         out[iv + k] = dp[k];
                         out[iv + 3 + k] = w[k];
@@ -146,5 +145,24 @@ impl Model {
                 }
             }
         }
+    }
+}
+
+/// The rotation vector θ u of a rotation matrix. Near θ = 0 it uses
+/// θ = atan2(|w|, (tr R − 1)/2) with w = vee(R − Rᵀ)/2 = sin θ u: the `acos` of
+/// the trace (nalgebra's `scaled_axis`) has an error of about 1e-16/θ, which
+/// made `difference` of configurations 1e-6 apart wrong in the third digit.
+/// Beyond π/2, where w loses the axis, nalgebra's form is accurate.
+fn log_rotation(r: &crate::spatial::Mat3) -> Vec3 {
+    let c = (r.trace() - 1.0) * 0.5;
+    if c > 0.0 {
+        let w = Vec3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]) * 0.5;
+        let s = w.norm();
+        if s == 0.0 {
+            return Vec3::zeros();
+        }
+        w * (s.atan2(c) / s)
+    } else {
+        nalgebra::Rotation3::from_matrix_unchecked(*r).scaled_axis()
     }
 }
