@@ -73,7 +73,7 @@ fn random_trees_build_with_the_builders_invariants() {
         let b = random_tree_builder(seed);
         let m = b.build().unwrap_or_else(|e| panic!("seed {seed}: {e}"));
         for (i, p) in m.parent.iter().enumerate() {
-            assert!(p.map_or(true, |p| p < i), "seed {seed}: parent[{i}] = {p:?}");
+            assert!(p.is_none_or(|p| p < i), "seed {seed}: parent[{i}] = {p:?}");
         }
         let moving: Vec<_> = b.joints.iter().filter(|j| j.kind != JointKind::Fixed).collect();
         let fb = usize::from(b.floating_base);
