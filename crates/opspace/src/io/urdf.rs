@@ -2,7 +2,8 @@
 //! [`ModelBuilder`], which validates it once and builds the [`Model`].
 //!
 //! What is read:
-//! - `<robot name>`; robot-level `<material name>` with `<color rgba>`;
+//! - `<robot name>` (a missing name gives "robot"); robot-level `<material name>`
+//!   with `<color rgba>`;
 //! - `<link name>` with an optional `<inertial>` (`<origin xyz rpy>`, `<mass value>`,
 //!   `<inertia ixx ixy ixz iyy iyz izz>`, the latter about the centre of mass in the
 //!   axes of the inertial origin; it is rotated into the link frame, since
@@ -22,6 +23,11 @@
 //! `<calibration>`, `<safety_controller>` and any unknown element. `<mimic>` is
 //! ignored too: the mimicking joint gets its own coordinate; the joints
 //! concerned are listed in [`Model::source`] so that a summary shows it.
+//!
+//! Coordinates are ordered depth-first from the root, siblings in the byte order
+//! of their joint names: the order of urdfdom (which keeps joints in a sorted
+//! map) and hence of Pinocchio and KDL, so that q vectors can be exchanged with
+//! them (Pinocchio's free-flyer quaternion is scalar-last, ours scalar-first).
 //!
 //! Errors name the element and its line: malformed XML gives [`Error::Xml`];
 //! a missing or bad attribute, a number that is not finite, an unknown joint type
