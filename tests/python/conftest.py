@@ -26,7 +26,7 @@ def _erd_root():
 ERD_URDFS = {
     "panda": "panda_description/urdf/panda.urdf",
     "ur5": "ur_description/urdf/ur5_robot.urdf",
-    "solo12": "solo_description/urdf/solo12.urdf",
+    "solo12": "solo_description/robots/solo12.urdf",
     "talos": "talos_data/robots/talos_reduced.urdf",
     "g1": "g1_description/urdf/g1_29dof_rev_1_0.urdf",
 }
