@@ -1,14 +1,394 @@
-//! Joint-space dynamics: A(q), b(q, q̇), g(q); RNEA, CRBA, ABA; the notes'
-//! explicit forms and Christoffel symbols; energies.
+//! Joint-space dynamics `A(q) q̈ + b(q, q̇) + g(q) = Γ`: the recursive
+//! algorithms (RNEA, CRBA, ABA, a gravity-only pass), a sparse factorization of
+//! A, the notes' explicit forms, Christoffel symbols, energies.
+//!
+//! References: R. Featherstone, *Rigid Body Dynamics Algorithms*, Springer 2008
+//! ("RBDA"): RNEA §5.3 Table 5.1, CRBA §6.2 Table 6.2, ABA §7.3 Table 7.1,
+//! LTDL factorization §6.5 Table 6.3/6.4; R. Featherstone, "Exploiting sparsity
+//! in operational-space dynamics", IJRR 29(10), 2010.
+//!
+//! Conventions shared by every function here:
+//! - Spatial vectors are Featherstone's Plücker vectors ([`Motion`] `(ω, v)`,
+//!   [`Force`] `(n, f)`), see [`crate::spatial`].
+//! - Gravity enters as a fictitious acceleration `−g` of the world
+//!   (RBDA §5.3), `g = model.gravity`; it is read from the model at each call.
+//! - The velocity basis of a floating joint is that of the model: `v = [linear,
+//!   angular]` of the child body in its own axes. Derivatives "∂/∂q_k" of a
+//!   floating joint's coordinates are taken along these tangent directions
+//!   (`q ⊕ ε e_k`, see [`crate::Model::integrate`]); see [`christoffel`](mod@christoffel).
+//! - External forces are given per body (one [`Force`] per moving body, index
+//!   = body index), **in body axes at the body frame's origin** (the frame of
+//!   the joint that carries the body, as `data.o_m_i[i]` places it), and are
+//!   forces applied *to* the body by the environment (so they enter the
+//!   equations as `Γ = A q̈ + b + g − Σ J_iᵀ f_i`). This is Pinocchio's `fext`
+//!   convention. [`body_force_from_world`] converts a world wrench.
+//! - Every function checks its inputs (shape, finiteness) and returns a
+//!   specific [`crate::Error`]; after [`crate::Data::new`] none of the
+//!   recursive algorithms or the factorization allocates.
 
-use crate::model::Model;
+mod aba;
+pub mod christoffel;
+mod crba;
+mod energy;
+mod explicit;
+mod ltdl;
+mod rnea;
 
-/// Workspace of the dynamics algorithms (preallocated by [`crate::Data::new`]).
-#[derive(Clone, Debug, Default)]
-pub struct DynamicsData {}
+pub use aba::aba;
+pub use christoffel::{christoffel_b, christoffel_c, christoffel_symbols, coriolis_matrix, mass_matrix_derivatives, pair_products, Tensor3};
+pub use crba::crba;
+pub use energy::{kinetic_energy, potential_energy};
+pub use explicit::{com_jacobian, gravity_explicit, mass_matrix_explicit};
+pub use ltdl::{
+    factor_mass_matrix, mass_matrix_d, mass_matrix_inverse, mass_matrix_l_solve_in_place, mass_matrix_lt_solve_in_place,
+    mass_matrix_solve_in_place, mass_matrix_solve_matrix_in_place,
+};
+pub use rnea::{coriolis_centrifugal, gravity, rnea};
+
+use crate::data::Data;
+use crate::error::{check_finite, Error, Result};
+use crate::model::{JointKind, Model};
+use crate::spatial::{Force, Inertia, Mat3, Motion, Transform, Vec3};
+use nalgebra::{DMatrix, DVector, Matrix6};
+
+/// Rigid-body inertia about the origin of its frame of expression (RBDA §2.13):
+/// mass `m`, first moment `h = m c` and rotational inertia `ibar` about the
+/// origin. Sums of inertias in one frame are plain sums of the parameters,
+/// which is what the composite (CRBA) and articulated (ABA) recursions need.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OriginInertia {
+    pub m: f64,
+    pub h: Vec3,
+    pub ibar: Mat3,
+}
+
+impl Default for OriginInertia {
+    fn default() -> Self {
+        Self::zero()
+    }
+}
+
+impl OriginInertia {
+    #[inline]
+    pub fn zero() -> Self {
+        OriginInertia { m: 0.0, h: Vec3::zeros(), ibar: Mat3::zeros() }
+    }
+
+    /// From mass, centre of mass and inertia about the centre of mass:
+    /// `Ī = I_c − m [c]×²`.
+    #[inline]
+    pub fn from_inertia(i: &Inertia) -> Self {
+        let c = i.com;
+        let m = i.mass;
+        // −[c]×² = |c|² 1 − c cᵀ
+        let cc = c.dot(&c);
+        let mut ibar = i.inertia_com - c * c.transpose() * m;
+        ibar[(0, 0)] += m * cc;
+        ibar[(1, 1)] += m * cc;
+        ibar[(2, 2)] += m * cc;
+        OriginInertia { m, h: c * m, ibar }
+    }
+
+    /// Momentum `I V = (Ī ω + h × v, m v − h × ω)`.
+    #[inline(always)]
+    pub fn apply(&self, v: &Motion) -> Force {
+        Force { ang: self.ibar * v.ang + self.h.cross(&v.lin), lin: v.lin * self.m - self.h.cross(&v.ang) }
+    }
+
+    /// The same inertia expressed in frame A, given `x = aMb` (self in B):
+    /// `h' = R h + m p`, `Ī' = R Ī Rᵀ − [p]×[Rh]× − [Rh]×[p]× − m [p]×²`.
+    #[inline]
+    pub fn transformed(&self, x: &Transform) -> Self {
+        let r = &x.rot;
+        let p = &x.trans;
+        let hr = r * self.h;
+        let rir = r * self.ibar * r.transpose();
+        // [a]×[b]× = b aᵀ − (a·b) 1, so −([p]×[h]× + [h]×[p]× + m[p]×²)
+        //   = −(h pᵀ + p hᵀ + m p pᵀ) + (2 h·p + m |p|²) 1.
+        let hp = hr + p * (0.5 * self.m);
+        let mut ibar = rir - (hp * p.transpose() + p * hp.transpose());
+        let s = 2.0 * hr.dot(p) + self.m * p.dot(p);
+        ibar[(0, 0)] += s;
+        ibar[(1, 1)] += s;
+        ibar[(2, 2)] += s;
+        OriginInertia { m: self.m, h: hr + p * self.m, ibar }
+    }
+
+    #[inline(always)]
+    pub fn add_assign(&mut self, o: &OriginInertia) {
+        self.m += o.m;
+        self.h += o.h;
+        self.ibar += o.ibar;
+    }
+
+    /// The 6×6 matrix in `[angular; linear]` order (as [`Inertia::matrix`]).
+    #[inline]
+    pub fn matrix(&self) -> Matrix6<f64> {
+        let hx = crate::spatial::skew(&self.h);
+        let mut out = Matrix6::zeros();
+        out.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.ibar);
+        out.fixed_view_mut::<3, 3>(0, 3).copy_from(&hx);
+        out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-hx));
+        out[(3, 3)] = self.m;
+        out[(4, 4)] = self.m;
+        out[(5, 5)] = self.m;
+        out
+    }
+}
+
+/// Workspace of the dynamics algorithms, preallocated by [`crate::Data::new`].
+/// Outputs are the public fields named in each function's doc comment; the
+/// others are intermediate quantities, documented for inspection.
+#[derive(Clone, Debug)]
+pub struct DynamicsData {
+    /// λ(k) of RBDA §6.5 over the degrees of freedom: the dof just above dof k
+    /// in the tree (the previous dof of the same joint, else the last dof of
+    /// the parent body), `usize::MAX` for none. Depends only on the model.
+    pub dof_parent: Vec<usize>,
+    /// The body that owns each dof.
+    pub dof_body: Vec<usize>,
+    /// RNEA: pose of each body in its parent (`X_tree · X_J(q)`).
+    pub x_up: Vec<Transform>,
+    /// RNEA: body velocities, body axes.
+    pub v: Vec<Motion>,
+    /// RNEA: body accelerations (with the fictitious `−g`), body axes.
+    pub a: Vec<Motion>,
+    /// RNEA: forces transmitted across each joint, body axes.
+    pub f: Vec<Force>,
+    /// CRBA / ABA: motion subspace columns (one per dof), world axes at the world origin.
+    pub s: Vec<Motion>,
+    /// CRBA: composite inertia of the subtree of each body, world axes at the world origin.
+    pub ic: Vec<OriginInertia>,
+    /// ABA: body velocities, world axes at the world origin.
+    pub ov: Vec<Motion>,
+    /// ABA: velocity-product accelerations `c_i = v_i × S_i q̇_i`, world.
+    pub c: Vec<Motion>,
+    /// ABA: articulated-body inertias, world, `[angular; linear]` order.
+    pub ia: Vec<Matrix6<f64>>,
+    /// ABA: articulated bias forces, world.
+    pub pa: Vec<Force>,
+    /// ABA: `U = I^A S`, one per dof.
+    pub u_col: Vec<Force>,
+    /// ABA: `D⁻¹ = (Sᵀ I^A S)⁻¹` per body (top-left `nv × nv` block used).
+    pub d_inv: Vec<Matrix6<f64>>,
+    /// ABA: `u = τ − Sᵀ p^A`, one per dof.
+    pub u: Vec<f64>,
+    /// ABA: body accelerations, world (with the fictitious `−g`).
+    pub oa: Vec<Motion>,
+    /// Output of [`rnea`]: Γ.
+    pub tau: DVector<f64>,
+    /// Output of [`coriolis_centrifugal`]: b(q, q̇).
+    pub b: DVector<f64>,
+    /// Output of [`gravity`]: g(q).
+    pub g: DVector<f64>,
+    /// Output of [`aba`]: q̈.
+    pub ddq: DVector<f64>,
+    /// Output of [`crba`]: A(q), full and symmetric.
+    pub mass_matrix: DMatrix<f64>,
+    /// Output of [`factor_mass_matrix`]: the LTDL factors of A in place
+    /// (`D` on the diagonal, `L` strictly below it; the upper part is unused).
+    pub ltdl: DMatrix<f64>,
+    /// Whether `ltdl` holds the factors of the current `mass_matrix`
+    /// (cleared by [`crba`], set by [`factor_mass_matrix`]).
+    pub factorized: bool,
+}
 
 impl DynamicsData {
-    pub fn new(_model: &Model) -> Self {
-        DynamicsData {}
+    pub fn new(model: &Model) -> Self {
+        let nb = model.nbodies();
+        let nv = model.nv;
+        let mut dof_parent = vec![usize::MAX; nv];
+        let mut dof_body = vec![0; nv];
+        for (i, j) in model.joints.iter().enumerate() {
+            for k in 0..j.nv {
+                let d = j.idx_v + k;
+                dof_body[d] = i;
+                dof_parent[d] = if k > 0 {
+                    d - 1
+                } else {
+                    // the last dof of the nearest ancestor that has dofs
+                    let mut p = model.parent[i];
+                    let mut up = usize::MAX;
+                    while let Some(pi) = p {
+                        let pj = &model.joints[pi];
+                        if pj.nv > 0 {
+                            up = pj.idx_v + pj.nv - 1;
+                            break;
+                        }
+                        p = model.parent[pi];
+                    }
+                    up
+                };
+            }
+        }
+        DynamicsData {
+            dof_parent,
+            dof_body,
+            x_up: vec![Transform::identity(); nb],
+            v: vec![Motion::zero(); nb],
+            a: vec![Motion::zero(); nb],
+            f: vec![Force::zero(); nb],
+            s: vec![Motion::zero(); nv],
+            ic: vec![OriginInertia::zero(); nb],
+            ov: vec![Motion::zero(); nb],
+            c: vec![Motion::zero(); nb],
+            ia: vec![Matrix6::zeros(); nb],
+            pa: vec![Force::zero(); nb],
+            u_col: vec![Force::zero(); nv],
+            d_inv: vec![Matrix6::zeros(); nb],
+            u: vec![0.0; nv],
+            oa: vec![Motion::zero(); nb],
+            tau: DVector::zeros(nv),
+            b: DVector::zeros(nv),
+            g: DVector::zeros(nv),
+            ddq: DVector::zeros(nv),
+            mass_matrix: DMatrix::zeros(nv, nv),
+            ltdl: DMatrix::zeros(nv, nv),
+            factorized: false,
+        }
+    }
+}
+
+impl Default for DynamicsData {
+    fn default() -> Self {
+        DynamicsData {
+            dof_parent: Vec::new(),
+            dof_body: Vec::new(),
+            x_up: Vec::new(),
+            v: Vec::new(),
+            a: Vec::new(),
+            f: Vec::new(),
+            s: Vec::new(),
+            ic: Vec::new(),
+            ov: Vec::new(),
+            c: Vec::new(),
+            ia: Vec::new(),
+            pa: Vec::new(),
+            u_col: Vec::new(),
+            d_inv: Vec::new(),
+            u: Vec::new(),
+            oa: Vec::new(),
+            tau: DVector::zeros(0),
+            b: DVector::zeros(0),
+            g: DVector::zeros(0),
+            ddq: DVector::zeros(0),
+            mass_matrix: DMatrix::zeros(0, 0),
+            ltdl: DMatrix::zeros(0, 0),
+            factorized: false,
+        }
+    }
+}
+
+/// Converts a wrench given in world axes — a force `force` applied at the
+/// world point `point` plus a pure moment `moment` — into the body-axes,
+/// body-origin [`Force`] the dynamics functions take for body `body`.
+///
+/// Needs the world pose of the body, `data.o_m_i[body]`
+/// ([`crate::kinematics::forward_kinematics`], [`crba`] or [`aba`] write it).
+pub fn body_force_from_world(model: &Model, data: &Data, body: usize, point: &Vec3, force: &Vec3, moment: &Vec3) -> Result<Force> {
+    if body >= model.nbodies() {
+        return Err(Error::invalid("body", format!("index {body} out of range (the model has {} bodies)", model.nbodies())));
+    }
+    check_finite("point", point.as_slice())?;
+    check_finite("force", force.as_slice())?;
+    check_finite("moment", moment.as_slice())?;
+    // world wrench at the world origin
+    let w = Force { ang: moment + point.cross(force), lin: *force };
+    Ok(data.o_m_i[body].inv_act_force(&w))
+}
+
+/// Checks an optional external-force array: one finite [`Force`] per body.
+#[inline]
+pub(crate) fn check_fext(model: &Model, f_ext: Option<&[Force]>) -> Result<()> {
+    if let Some(f) = f_ext {
+        if f.len() != model.nbodies() {
+            return Err(Error::shape("f_ext", format!("({}, 6)", model.nbodies()), format!("({}, 6)", f.len())));
+        }
+        for (i, fi) in f.iter().enumerate() {
+            // (x · 0 is NaN iff x is not finite)
+            let s = (fi.ang * 0.0).sum() + (fi.lin * 0.0).sum();
+            if s != 0.0 {
+                let vals = [fi.ang.x, fi.ang.y, fi.ang.z, fi.lin.x, fi.lin.y, fi.lin.z];
+                if let Some((k, &value)) = vals.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                    return Err(Error::NonFinite { what: "f_ext".into(), index: 6 * i + k, value });
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The local motion subspace column `k` of a joint (body axes), as a Motion.
+/// A floating joint's dof order is `[linear (3), angular (3)]`.
+#[inline(always)]
+pub(crate) fn local_column(kind: &JointKind, k: usize) -> Motion {
+    match *kind {
+        JointKind::Revolute { axis } | JointKind::Continuous { axis } => Motion { ang: axis, lin: Vec3::zeros() },
+        JointKind::Prismatic { axis } => Motion { ang: Vec3::zeros(), lin: axis },
+        JointKind::Floating => {
+            let mut e = Vec3::zeros();
+            e[k % 3] = 1.0;
+            if k < 3 {
+                Motion { ang: Vec3::zeros(), lin: e }
+            } else {
+                Motion { ang: e, lin: Vec3::zeros() }
+            }
+        }
+        JointKind::Fixed => Motion::zero(),
+    }
+}
+
+/// `S x` for a joint, in body axes (`x` is the whole nv vector).
+#[inline(always)]
+pub(crate) fn joint_motion_local(kind: &JointKind, idx_v: usize, x: &[f64]) -> Motion {
+    match *kind {
+        JointKind::Revolute { axis } | JointKind::Continuous { axis } => Motion { ang: axis * x[idx_v], lin: Vec3::zeros() },
+        JointKind::Prismatic { axis } => Motion { ang: Vec3::zeros(), lin: axis * x[idx_v] },
+        JointKind::Floating => {
+            let i = idx_v;
+            Motion { ang: Vec3::new(x[i + 3], x[i + 4], x[i + 5]), lin: Vec3::new(x[i], x[i + 1], x[i + 2]) }
+        }
+        JointKind::Fixed => Motion::zero(),
+    }
+}
+
+/// `Sᵀ f` for a joint (body axes), written into `out[idx_v..idx_v + nv]`.
+#[inline(always)]
+pub(crate) fn joint_project_local(kind: &JointKind, idx_v: usize, f: &Force, out: &mut [f64]) {
+    match *kind {
+        JointKind::Revolute { axis } | JointKind::Continuous { axis } => out[idx_v] = axis.dot(&f.ang),
+        JointKind::Prismatic { axis } => out[idx_v] = axis.dot(&f.lin),
+        JointKind::Floating => {
+            let i = idx_v;
+            out[i] = f.lin.x;
+            out[i + 1] = f.lin.y;
+            out[i + 2] = f.lin.z;
+            out[i + 3] = f.ang.x;
+            out[i + 4] = f.ang.y;
+            out[i + 5] = f.ang.z;
+        }
+        JointKind::Fixed => {}
+    }
+}
+
+/// Writes the world motion subspace columns of joint `j` (whose body has world
+/// pose `x`) into `s[idx_v..idx_v + nv]`: a column fixed in the body, mapped
+/// to world axes at the world origin.
+#[inline(always)]
+pub(crate) fn world_columns(kind: &JointKind, idx_v: usize, x: &Transform, s: &mut [Motion]) {
+    match *kind {
+        JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
+            let w = x.rot * axis;
+            s[idx_v] = Motion { ang: w, lin: x.trans.cross(&w) };
+        }
+        JointKind::Prismatic { axis } => s[idx_v] = Motion { ang: Vec3::zeros(), lin: x.rot * axis },
+        JointKind::Floating => {
+            for k in 0..3 {
+                let e = x.rot.column(k).into_owned();
+                s[idx_v + k] = Motion { ang: Vec3::zeros(), lin: e };
+                s[idx_v + 3 + k] = Motion { ang: e, lin: x.trans.cross(&e) };
+            }
+        }
+        JointKind::Fixed => {}
     }
 }

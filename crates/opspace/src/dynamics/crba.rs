@@ -1,0 +1,69 @@
+//! The joint-space inertia matrix A(q) by the composite rigid body algorithm
+//! (Featherstone 2008, RBDA §6.2, Table 6.2), in world coordinates.
+//!
+//! With every quantity in world axes at the world origin, composite inertias
+//! are plain sums and the force `F = I^c_i S_c` needs no transform on its way
+//! up the tree:
+//!
+//! ```text
+//! I^c_i = Σ_{k ∈ subtree(i)} I_k,        A_cd = A_dc = S_dᵀ I^c_i S_c
+//! ```
+//!
+//! for every dof c of body i and every dof d of i or of an ancestor of i
+//! (walked with λ, `DynamicsData::dof_parent`). Other entries are zero
+//! (branch-induced sparsity). Multi-dof (floating) joints are handled column by
+//! column through their motion subspace.
+
+use super::{world_columns, DynamicsData, OriginInertia};
+use crate::data::Data;
+use crate::error::Result;
+use crate::kinematics::joint_transform;
+use crate::model::Model;
+
+/// Computes `A(q)`, full and symmetric.
+///
+/// Reads `q` (nq). Writes `data.dynamics.mass_matrix` (nv × nv), the world
+/// motion subspace columns `data.dynamics.s` and the composite inertias
+/// `data.dynamics.ic` (world), and — as its first pass is forward kinematics —
+/// `data.li_m_i` and `data.o_m_i` exactly as
+/// [`crate::kinematics::forward_kinematics`] does. Clears
+/// `data.dynamics.factorized`. Needs nothing to have run.
+pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
+    model.check_q(q)?;
+    let Data { li_m_i, o_m_i, dynamics, .. } = data;
+    let DynamicsData { s, ic, mass_matrix, dof_parent, factorized, .. } = dynamics;
+    for (i, j) in model.joints.iter().enumerate() {
+        let li = joint_transform(j, q);
+        let o = match model.parent[i] {
+            Some(p) => o_m_i[p].compose(&li),
+            None => li,
+        };
+        li_m_i[i] = li;
+        o_m_i[i] = o;
+        ic[i] = OriginInertia::from_inertia(&model.inertias[i]).transformed(&o);
+        world_columns(&j.kind, j.idx_v, &o, s);
+    }
+    mass_matrix.fill(0.0);
+    for i in (0..model.nbodies()).rev() {
+        let j = &model.joints[i];
+        let ici = ic[i];
+        for c in j.idx_v..j.idx_v + j.nv {
+            let f = ici.apply(&s[c]);
+            let mut d = c;
+            loop {
+                let val = s[d].dot(&f);
+                mass_matrix[(c, d)] = val;
+                mass_matrix[(d, c)] = val;
+                d = dof_parent[d];
+                if d == usize::MAX {
+                    break;
+                }
+            }
+        }
+        if let Some(p) = model.parent[i] {
+            ic[p].add_assign(&ici);
+        }
+    }
+    *factorized = false;
+    Ok(())
+}

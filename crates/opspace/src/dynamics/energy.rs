@@ -1,0 +1,44 @@
+//! Kinetic and potential energy, body by body (independent of A and g, so
+//! they check them: `T = ½ q̇ᵀ A q̇`, `g = ∂V/∂q`).
+
+use crate::data::Data;
+use crate::error::Result;
+use crate::kinematics::{forward_kinematics, joint_transform};
+use crate::model::Model;
+
+/// Kinetic energy `T = Σ_i ½ v_iᵀ I_i v_i` (body velocities in body axes).
+///
+/// Reads `q`, `v`. Writes the RNEA workspace fields `x_up`, `v` of
+/// `data.dynamics`. Needs nothing to have run; allocates nothing.
+pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<f64> {
+    model.check_q(q)?;
+    model.check_v("v", v)?;
+    let dd = &mut data.dynamics;
+    let mut t = 0.0;
+    for (i, j) in model.joints.iter().enumerate() {
+        let x = joint_transform(j, q);
+        let vj = super::joint_motion_local(&j.kind, j.idx_v, v);
+        let vi = match model.parent[i] {
+            Some(p) => x.inv_act_motion(&dd.v[p]) + vj,
+            None => vj,
+        };
+        dd.x_up[i] = x;
+        dd.v[i] = vi;
+        t += model.inertias[i].kinetic_energy(&vi);
+    }
+    Ok(t)
+}
+
+/// Potential energy of gravity `V = −Σ_i m_i gᵀ c_i` (c_i the world centre of
+/// mass of body i; V = 0 with every centre of mass at the world origin).
+///
+/// Reads `q`; runs forward kinematics (writes `data.li_m_i`, `data.o_m_i`).
+pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64> {
+    forward_kinematics(model, data, q)?;
+    let mut v = 0.0;
+    for (i, inertia) in model.inertias.iter().enumerate() {
+        let c = data.o_m_i[i].act_point(&inertia.com);
+        v -= inertia.mass * model.gravity.dot(&c);
+    }
+    Ok(v)
+}

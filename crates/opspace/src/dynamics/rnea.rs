@@ -1,0 +1,141 @@
+//! Inverse dynamics by the recursive Newton–Euler algorithm
+//! (Featherstone 2008, RBDA §5.3, Table 5.1), with every body quantity in its
+//! own body axes, and the two special cases b(q, q̇) and g(q).
+//!
+//! Forward pass (i = 1..N): `ⁱX_λ` from the joint, `v_i = ⁱX_λ v_λ + S_i q̇_i`,
+//! `a_i = ⁱX_λ a_λ + S_i q̈_i + v_i × S_i q̇_i` (S constant in body axes for every
+//! joint kind here, so `c_J = 0`), `a_0 = −g`,
+//! `f_i = I_i a_i + v_i ×* I_i v_i − f_i^ext`.
+//! Backward pass (i = N..1): `τ_i = S_iᵀ f_i`, `f_λ += λX_i* f_i`.
+
+use super::{check_fext, joint_motion_local, joint_project_local, DynamicsData};
+use crate::data::Data;
+use crate::error::Result;
+use crate::kinematics::joint_transform;
+use crate::model::Model;
+use crate::spatial::{Force, Motion, Vec3};
+
+#[derive(Clone, Copy)]
+enum Out {
+    Tau,
+    B,
+}
+
+/// Inverse dynamics `Γ = A(q) q̈ + b(q, q̇) + g(q) − Σ J_iᵀ f_i^ext`.
+///
+/// Reads `q` (nq), `v` (nv), `a` (nv) and optional external forces (one per
+/// body, body axes at the body origin, applied to the body; see the
+/// [module doc](super)). Writes `data.dynamics.tau` (Γ) and the workspace
+/// fields `x_up`, `v`, `a`, `f` of `data.dynamics`. Needs nothing to have run.
+pub fn rnea(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64], f_ext: Option<&[Force]>) -> Result<()> {
+    model.check_q(q)?;
+    model.check_v("v", v)?;
+    model.check_v("a", a)?;
+    check_fext(model, f_ext)?;
+    let a0 = Motion { ang: Vec3::zeros(), lin: -model.gravity };
+    pass(model, &mut data.dynamics, q, Some(v), Some(a), a0, f_ext, Out::Tau);
+    Ok(())
+}
+
+/// The centrifugal and Coriolis vector `b(q, q̇)`: RNEA with `q̈ = 0` and no gravity.
+///
+/// Reads `q`, `v`. Writes `data.dynamics.b` and the RNEA workspace.
+pub fn coriolis_centrifugal(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
+    model.check_q(q)?;
+    model.check_v("v", v)?;
+    pass(model, &mut data.dynamics, q, Some(v), None, Motion::zero(), None, Out::B);
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn pass(
+    model: &Model,
+    dd: &mut DynamicsData,
+    q: &[f64],
+    v: Option<&[f64]>,
+    a: Option<&[f64]>,
+    a0: Motion,
+    f_ext: Option<&[Force]>,
+    which: Out,
+) {
+    let DynamicsData { x_up, v: vb, a: ab, f, tau, b, .. } = dd;
+    let out = match which {
+        Out::Tau => tau.as_mut_slice(),
+        Out::B => b.as_mut_slice(),
+    };
+    for (i, j) in model.joints.iter().enumerate() {
+        let x = joint_transform(j, q);
+        let (vp, ap) = match model.parent[i] {
+            Some(p) => (vb[p], ab[p]),
+            None => (Motion::zero(), a0),
+        };
+        let inertia = &model.inertias[i];
+        let mut ai = x.inv_act_motion(&ap);
+        let fi = match v {
+            Some(v) => {
+                let vj = joint_motion_local(&j.kind, j.idx_v, v);
+                let vi = x.inv_act_motion(&vp) + vj;
+                ai += vi.cross(&vj);
+                if let Some(a) = a {
+                    ai += joint_motion_local(&j.kind, j.idx_v, a);
+                }
+                vb[i] = vi;
+                inertia.apply(&ai) + vi.cross_force(&inertia.apply(&vi))
+            }
+            None => {
+                if let Some(a) = a {
+                    ai += joint_motion_local(&j.kind, j.idx_v, a);
+                }
+                vb[i] = Motion::zero();
+                inertia.apply(&ai)
+            }
+        };
+        x_up[i] = x;
+        ab[i] = ai;
+        f[i] = match f_ext {
+            Some(fe) => fi - fe[i],
+            None => fi,
+        };
+    }
+    backward(model, x_up, f, out);
+}
+
+#[inline(always)]
+fn backward(model: &Model, x_up: &[crate::spatial::Transform], f: &mut [Force], out: &mut [f64]) {
+    for i in (0..model.nbodies()).rev() {
+        let j = &model.joints[i];
+        let fi = f[i];
+        joint_project_local(&j.kind, j.idx_v, &fi, out);
+        if let Some(p) = model.parent[i] {
+            f[p] += x_up[i].act_force(&fi);
+        }
+    }
+}
+
+/// The gravity vector `g(q) = RNEA(q, 0, 0)`, by a pass that carries only the
+/// (purely linear, body-axes) fictitious acceleration `−g` and the resulting
+/// gravity wrenches.
+///
+/// Reads `q`. Writes `data.dynamics.g` and the RNEA workspace (`x_up`, `a`, `f`).
+pub fn gravity(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
+    model.check_q(q)?;
+    let DynamicsData { x_up, a: ab, f, g, .. } = &mut data.dynamics;
+    let g0 = -model.gravity;
+    for (i, j) in model.joints.iter().enumerate() {
+        let x = joint_transform(j, q);
+        let ap = match model.parent[i] {
+            Some(p) => ab[p].lin,
+            None => g0,
+        };
+        // ⁱX_λ (0, a) = (0, Rᵀ a)
+        let al = x.rot.tr_mul(&ap);
+        let inertia = &model.inertias[i];
+        let lin = al * inertia.mass;
+        x_up[i] = x;
+        ab[i] = Motion { ang: Vec3::zeros(), lin: al };
+        f[i] = Force { ang: inertia.com.cross(&lin), lin };
+    }
+    backward(model, x_up, f, g.as_mut_slice());
+    Ok(())
+}
