@@ -1,0 +1,143 @@
+//! Shared helpers of the dynamics tests: random trees, a Panda-like chain,
+//! random states, comparisons.
+#![allow(dead_code)]
+
+use nalgebra::{DMatrix, DVector};
+use opspace::model::{JointKind, JointSpec, LinkSpec, Model, ModelBuilder};
+use opspace::rng::Rng;
+use opspace::spatial::{rpy, Inertia, Mat3, Transform, Vec3};
+
+/// A physically valid random inertia: principal moments from positive second
+/// moments (so the triangle inequality holds), random principal axes.
+pub fn random_inertia(rng: &mut Rng) -> Inertia {
+    let m = rng.range(0.3, 3.0);
+    let (sx, sy, sz) = (rng.range(0.002, 0.05), rng.range(0.002, 0.05), rng.range(0.002, 0.05));
+    let d = Mat3::from_diagonal(&Vec3::new(sy + sz, sx + sz, sx + sy)) * m;
+    let r = rpy(rng.range(-3.0, 3.0), rng.range(-1.5, 1.5), rng.range(-3.0, 3.0));
+    let com = Vec3::new(rng.range(-0.2, 0.2), rng.range(-0.2, 0.2), rng.range(-0.2, 0.2));
+    Inertia::new(m, com, r * d * r.transpose())
+}
+
+fn random_axis(rng: &mut Rng) -> Vec3 {
+    match rng.below(5) {
+        0 => Vec3::x(),
+        1 => Vec3::y(),
+        2 => Vec3::z(),
+        3 => -Vec3::z(),
+        _ => Vec3::new(rng.normal(), rng.normal(), rng.normal()).normalize(),
+    }
+}
+
+/// A random tree of `nlinks` links after the root: random parents, joint kinds
+/// (revolute, continuous, prismatic, fixed; the first joint moves), axes,
+/// placements and inertias, a random gravity; optionally a floating base.
+pub fn random_tree(seed: u64, nlinks: usize, floating: bool) -> Model {
+    let mut rng = Rng::new(seed);
+    let mut b = ModelBuilder::new(format!("tree{seed}"));
+    b.floating_base = floating;
+    b.gravity = Vec3::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0), -9.81);
+    b.link(LinkSpec::new("l0", random_inertia(&mut rng)));
+    for i in 1..=nlinks {
+        let parent = rng.below(i);
+        b.link(LinkSpec::new(format!("l{i}"), random_inertia(&mut rng)));
+        let axis = random_axis(&mut rng);
+        let kind = match if i == 1 { rng.below(3) } else { rng.below(7) } {
+            0 | 3 | 4 => JointKind::Revolute { axis },
+            1 | 5 => JointKind::Prismatic { axis },
+            2 => JointKind::Continuous { axis },
+            _ => JointKind::Fixed,
+        };
+        let origin = Transform::new(
+            rpy(rng.range(-3.0, 3.0), rng.range(-1.5, 1.5), rng.range(-3.0, 3.0)),
+            Vec3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), rng.range(-0.5, 0.5)),
+        );
+        let mut j = JointSpec::new(format!("j{i}"), kind, format!("l{parent}"), format!("l{i}"), origin);
+        match kind {
+            JointKind::Revolute { .. } => j = j.with_limits(-3.0, 3.0),
+            JointKind::Prismatic { .. } => j = j.with_limits(-0.5, 0.5),
+            _ => {}
+        }
+        b.joint(j);
+    }
+    b.build().expect("random tree builds")
+}
+
+/// A 7-dof chain with the Franka Panda's joint placements (its URDF's
+/// `<origin>`s, all axes z) and plausible inertias: a stand-in for the built-in
+/// Panda in tests and benchmarks.
+pub fn panda_like() -> Model {
+    use std::f64::consts::FRAC_PI_2 as H;
+    let origins: [([f64; 3], [f64; 3]); 7] = [
+        ([0.0, 0.0, 0.333], [0.0, 0.0, 0.0]),
+        ([0.0, 0.0, 0.0], [-H, 0.0, 0.0]),
+        ([0.0, -0.316, 0.0], [H, 0.0, 0.0]),
+        ([0.0825, 0.0, 0.0], [H, 0.0, 0.0]),
+        ([-0.0825, 0.384, 0.0], [-H, 0.0, 0.0]),
+        ([0.0, 0.0, 0.0], [H, 0.0, 0.0]),
+        ([0.088, 0.0, 0.0], [H, 0.0, 0.0]),
+    ];
+    let mut rng = Rng::new(7);
+    let mut b = ModelBuilder::new("panda_like");
+    b.link(LinkSpec::new("link0", random_inertia(&mut rng)));
+    for (i, (xyz, r)) in origins.iter().enumerate() {
+        b.link(LinkSpec::new(format!("link{}", i + 1), random_inertia(&mut rng)));
+        b.joint(
+            JointSpec::new(format!("joint{}", i + 1), JointKind::Revolute { axis: Vec3::z() }, format!("link{i}"), format!("link{}", i + 1), Transform::from_xyz_rpy(*xyz, *r))
+                .with_limits(-2.8, 2.8),
+        );
+    }
+    b.link(LinkSpec::new("hand", random_inertia(&mut rng)));
+    b.joint(JointSpec::new("hand_joint", JointKind::Fixed, "link7", "hand", Transform::from_xyz_rpy([0.0, 0.0, 0.107], [0.0, 0.0, -0.785])));
+    b.build().expect("panda-like chain builds")
+}
+
+/// The models the identity tests run on: the built-ins, the Panda-like chain,
+/// random fixed-base trees and random floating-base trees.
+pub fn test_models() -> Vec<Model> {
+    let mut v = vec![opspace::io::models::load("planar_2r").unwrap(), opspace::io::models::load("rp_arm").unwrap(), panda_like()];
+    for seed in 0..12u64 {
+        v.push(random_tree(100 + seed, 1 + (seed as usize % 8), false));
+    }
+    for seed in 0..8u64 {
+        v.push(random_tree(200 + seed, seed as usize % 5, true));
+    }
+    v
+}
+
+pub fn random_vec(rng: &mut Rng, n: usize, scale: f64) -> Vec<f64> {
+    (0..n).map(|_| scale * rng.normal()).collect()
+}
+
+/// Max-norm of a − b relative to max(1, max-norm of b).
+pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len(), "length mismatch");
+    let scale = b.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / scale
+}
+
+pub fn assert_close(a: &[f64], b: &[f64], tol: f64, what: &str) {
+    let e = rel_err(a, b);
+    assert!(e <= tol, "{what}: relative error {e:e} > {tol:e}\n got      {a:?}\n expected {b:?}");
+}
+
+pub fn assert_mat_close(a: &DMatrix<f64>, b: &DMatrix<f64>, tol: f64, what: &str) {
+    assert_eq!(a.shape(), b.shape(), "{what}: shape");
+    assert_close(a.as_slice(), b.as_slice(), tol, what);
+}
+
+pub fn dv(x: &[f64]) -> DVector<f64> {
+    DVector::from_column_slice(x)
+}
+
+/// `q ⊕ ε e_k` (the tangent direction of dof k).
+pub fn step(model: &Model, q: &[f64], dir: &[f64], eps: f64) -> Vec<f64> {
+    let mut out = vec![0.0; model.nq];
+    model.integrate(q, dir, eps, &mut out).unwrap();
+    out
+}
+
+pub fn unit(n: usize, k: usize) -> Vec<f64> {
+    let mut e = vec![0.0; n];
+    e[k] = 1.0;
+    e
+}
