@@ -1,1 +1,59 @@
-fn main(){}
+//! RNEA, CRBA, ABA, the gravity pass and the LTDL factorization on planar_2r
+//! and a 7-dof arm (the built-in "panda" when the model library has it, else a
+//! chain with Panda's joint placements). Pinocchio 4.1 C++ on this machine
+//! (issue 3): Panda RNEA 0.83 µs, CRBA 0.56 µs, ABA 1.6 µs.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use opspace::{dynamics, Data, Model};
+use std::hint::black_box;
+
+#[path = "../tests/dynamics_common/mod.rs"]
+#[allow(dead_code)]
+mod dynamics_common;
+
+fn models() -> Vec<(String, Model)> {
+    let mut v = vec![("planar_2r".to_string(), opspace::io::models::load("planar_2r").unwrap())];
+    if opspace::io::models::NAMES.contains(&"panda") {
+        v.push(("panda".to_string(), opspace::io::models::load("panda").unwrap()));
+    } else {
+        v.push(("panda_like".to_string(), dynamics_common::panda_like()));
+    }
+    v.push(("floating_tree12".to_string(), dynamics_common::random_tree(21, 12, true)));
+    v
+}
+
+fn bench(c: &mut Criterion) {
+    for (name, m) in models() {
+        let mut d = Data::new(&m);
+        let q = m.random_configuration(0);
+        let v: Vec<f64> = (0..m.nv).map(|k| 0.3 - 0.1 * k as f64).collect();
+        let a: Vec<f64> = (0..m.nv).map(|k| 0.2 + 0.05 * k as f64).collect();
+        c.bench_function(&format!("{name}/rnea"), |b| {
+            b.iter(|| dynamics::rnea(&m, &mut d, black_box(&q), black_box(&v), black_box(&a), None).unwrap())
+        });
+        c.bench_function(&format!("{name}/crba"), |b| b.iter(|| dynamics::crba(&m, &mut d, black_box(&q)).unwrap()));
+        c.bench_function(&format!("{name}/aba"), |b| {
+            b.iter(|| dynamics::aba(&m, &mut d, black_box(&q), black_box(&v), black_box(&a), None).unwrap())
+        });
+        c.bench_function(&format!("{name}/gravity"), |b| b.iter(|| dynamics::gravity(&m, &mut d, black_box(&q)).unwrap()));
+        c.bench_function(&format!("{name}/crba+ltdl"), |b| {
+            b.iter(|| {
+                dynamics::crba(&m, &mut d, black_box(&q)).unwrap();
+                dynamics::factor_mass_matrix(&m, &mut d).unwrap();
+            })
+        });
+        dynamics::crba(&m, &mut d, &q).unwrap();
+        dynamics::factor_mass_matrix(&m, &mut d).unwrap();
+        let mut x = a.clone();
+        c.bench_function(&format!("{name}/ltdl_solve"), |b| {
+            b.iter(|| dynamics::mass_matrix_solve_in_place(&m, &d, black_box(&mut x)).unwrap())
+        });
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().warm_up_time(std::time::Duration::from_millis(300)).measurement_time(std::time::Duration::from_secs(1));
+    targets = bench
+}
+criterion_main!(benches);
