@@ -3,6 +3,11 @@
 
 use crate::model::Model;
 
+pub mod inverse;
+pub mod position;
+pub mod rotation;
+pub mod task_jacobian;
+
 /// Workspace of the operational-space algorithms (preallocated by [`crate::Data::new`]).
 #[derive(Clone, Debug, Default)]
 pub struct OpspaceData {}
