@@ -557,6 +557,15 @@ pub fn check_spd(w: &DMatrix<f64>) -> Result<()> {
     factor_weight(&w.as_view(), s, &mut ws)
 }
 
+/// [`check_spd`] with a caller workspace (W up to the workspace's larger side); allocates nothing.
+pub fn check_spd_into(w: MatRef, ws: &mut InverseWorkspace) -> Result<()> {
+    let s = w.nrows();
+    if s > ws.cap_p {
+        return Err(Error::shape("W", format!("at most ({0}, {0}) for this workspace", ws.cap_p), format!("({}, {})", w.nrows(), w.ncols())));
+    }
+    factor_weight(&w, s, ws)
+}
+
 /// The notes' left weighted generalized inverse A# = (AᵀW⁻¹A)⁻¹AᵀW⁻¹ of A (m×n,
 /// m ≥ n, rank n), W (m×m) symmetric positive definite: A#A = I_n; A# minimizes
 /// the W⁻¹-weighted residual ‖Ax − b‖. Reads A, W; writes `out` (n×m).

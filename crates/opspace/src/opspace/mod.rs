@@ -3,9 +3,11 @@
 
 use crate::model::Model;
 
+pub mod ik;
 pub mod inverse;
 pub mod position;
 pub mod rotation;
+pub mod singularity;
 pub mod task_jacobian;
 
 /// Workspace of the operational-space algorithms (preallocated by [`crate::Data::new`]).
