@@ -239,7 +239,8 @@ impl RotationRep {
                     out[1] = theta;
                     out[2] = r[(2, 1)].atan2(-r[(2, 0)]);
                 } else {
-                    out[0] = r[(1, 0)].atan2(r[(0, 0)]);
+                    // R = Rz(φ) Ry(0 or π): column 2 = (−sφ, cφ, 0) either way
+                    out[0] = (-r[(0, 1)]).atan2(r[(1, 1)]);
                     out[1] = theta;
                     out[2] = 0.0;
                 }
@@ -501,5 +502,30 @@ pub fn quaternion_error(l: &[f64], l_d: &[f64]) -> Result<Vec3> {
 
 /// The exact world-axes rotation vector from R_d to R: log(R R_dᵀ)^∨ (angle in [0, π]).
 pub fn rotation_vector_error(r: &Mat3, r_d: &Mat3) -> Vec3 {
-    nalgebra::Rotation3::from_matrix_unchecked(r * r_d.transpose()).scaled_axis()
+    log_so3(&(r * r_d.transpose()))
+}
+
+/// The rotation vector θu of a rotation matrix (θ ∈ [0, π]), accurate to round-off at
+/// every angle: θ = atan2(‖v‖, (tr R − 1)/2) with v = vee(R − Rᵀ)/2 = sin θ u, and near
+/// θ = π the axis from the symmetric part (R + Rᵀ)/2 − cos θ I = (1 − cos θ) u uᵀ.
+/// (An acos of the trace, as in `Rotation3::scaled_axis`, loses half the digits for
+/// small angles: at θ = 1e-9 it is wrong by about 1e-8.)
+pub fn log_so3(r: &Mat3) -> Vec3 {
+    let v = 0.5 * Vec3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
+    let s = v.norm();
+    let c = 0.5 * (r.trace() - 1.0);
+    let angle = s.atan2(c);
+    if c > -0.5 {
+        if s < 1e-300 {
+            return Vec3::zeros();
+        }
+        return v * (angle / s);
+    }
+    let b = 0.5 * (r + r.transpose()) - Mat3::identity() * c;
+    let k = (0..3).max_by(|&i, &j| b[(i, i)].total_cmp(&b[(j, j)])).unwrap_or(0);
+    let mut u: Vec3 = b.column(k).into_owned() / (b[(k, k)] * (1.0 - c)).sqrt();
+    if u.dot(&v) < 0.0 {
+        u = -u;
+    }
+    u * angle
 }
