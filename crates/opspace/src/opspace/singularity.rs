@@ -201,7 +201,16 @@ impl SingularityReport {
 fn fmt_vec(v: &Vec3) -> String {
     let n = v.norm();
     let u = if n > 0.0 { v / n } else { *v };
-    format!("({:+.3}, {:+.3}, {:+.3})", u.x, u.y, u.z)
+    // round first so that −0.0004 prints as +0.000
+    let r = |x: f64| {
+        let y = (x * 1000.0).round() / 1000.0;
+        if y == 0.0 {
+            0.0
+        } else {
+            y
+        }
+    };
+    format!("({:+.3}, {:+.3}, {:+.3})", r(u.x), r(u.y), r(u.z))
 }
 
 fn describe(t: &Vec3, r: &Vec3, other: f64) -> String {
