@@ -17,7 +17,7 @@
 //!                     a_i = a'_i + S_i q̈_i
 //! ```
 
-use super::{check_fext, world_columns, DynamicsData, OriginInertia};
+use super::{check_fext, world_columns, world_inertia, DynamicsData};
 use crate::data::Data;
 use crate::error::{check_vector, Error, Result};
 use crate::kinematics::joint_transform;
@@ -53,6 +53,7 @@ fn f6(f: &Force) -> Vector6<f64> {
 /// positive (a massless subtree on a joint, so A is singular).
 pub fn aba(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f64], f_ext: Option<&[Force]>) -> Result<()> {
     model.check_q(q)?;
+    super::check_data(model, data)?;
     model.check_v("v", v)?;
     check_vector("tau", tau, model.nv)?;
     check_fext(model, f_ext)?;
@@ -79,7 +80,7 @@ pub fn aba(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f64], f_
         };
         ov[i] = vi;
         c[i] = vi.cross(&vj);
-        let inertia = OriginInertia::from_inertia(&model.inertias[i]).transformed(&o);
+        let inertia = world_inertia(&model.inertias[i], &o);
         ia[i] = inertia.matrix();
         let mut p = vi.cross_force(&inertia.apply(&vi));
         if let Some(fe) = f_ext {

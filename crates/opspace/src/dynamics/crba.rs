@@ -14,7 +14,7 @@
 //! (branch-induced sparsity). Multi-dof (floating) joints are handled column by
 //! column through their motion subspace.
 
-use super::{world_columns, DynamicsData, OriginInertia};
+use super::{world_columns, world_inertia, DynamicsData};
 use crate::data::Data;
 use crate::error::Result;
 use crate::kinematics::joint_transform;
@@ -30,6 +30,7 @@ use crate::model::Model;
 /// `data.dynamics.factorized`. Needs nothing to have run.
 pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     model.check_q(q)?;
+    super::check_data(model, data)?;
     let Data { li_m_i, o_m_i, dynamics, .. } = data;
     let DynamicsData { s, ic, mass_matrix, dof_parent, factorized, .. } = dynamics;
     for (i, j) in model.joints.iter().enumerate() {
@@ -40,10 +41,12 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
         };
         li_m_i[i] = li;
         o_m_i[i] = o;
-        ic[i] = OriginInertia::from_inertia(&model.inertias[i]).transformed(&o);
+        ic[i] = world_inertia(&model.inertias[i], &o);
         world_columns(&j.kind, j.idx_v, &o, s);
     }
-    mass_matrix.fill(0.0);
+    let nv = model.nv;
+    let a = mass_matrix.as_mut_slice(); // column-major: (r, c) at r + c nv
+    a.fill(0.0);
     for i in (0..model.nbodies()).rev() {
         let j = &model.joints[i];
         let ici = ic[i];
@@ -52,8 +55,8 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
             let mut d = c;
             loop {
                 let val = s[d].dot(&f);
-                mass_matrix[(c, d)] = val;
-                mass_matrix[(d, c)] = val;
+                a[c + d * nv] = val;
+                a[d + c * nv] = val;
                 d = dof_parent[d];
                 if d == usize::MAX {
                     break;

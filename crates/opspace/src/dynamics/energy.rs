@@ -12,6 +12,7 @@ use crate::model::Model;
 /// `data.dynamics`. Needs nothing to have run; allocates nothing.
 pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<f64> {
     model.check_q(q)?;
+    super::check_data(model, data)?;
     model.check_v("v", v)?;
     let dd = &mut data.dynamics;
     let mut t = 0.0;
@@ -34,6 +35,8 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> R
 ///
 /// Reads `q`; runs forward kinematics (writes `data.li_m_i`, `data.o_m_i`).
 pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64> {
+    model.check_q(q)?;
+    super::check_data(model, data)?;
     forward_kinematics(model, data, q)?;
     let mut v = 0.0;
     for (i, inertia) in model.inertias.iter().enumerate() {

@@ -19,7 +19,8 @@ use crate::model::Model;
 use nalgebra::{DMatrix, Dyn, Matrix, StorageMut};
 use std::ops::IndexMut;
 
-fn check_factorized(data: &Data) -> Result<()> {
+fn check_factorized(model: &Model, data: &Data) -> Result<()> {
+    super::check_data(model, data)?;
     if data.dynamics.factorized {
         Ok(())
     } else {
@@ -45,6 +46,7 @@ fn check_len(model: &Model, what: &str, n: usize) -> Result<()> {
 /// Errors: [`Error::Singular`] if a pivot `D_k` is not positive (A is not
 /// positive definite: a massless subtree on a joint).
 pub fn factor_mass_matrix(model: &Model, data: &mut Data) -> Result<()> {
+    super::check_data(model, data)?;
     let dd = &mut data.dynamics;
     let h = &mut dd.ltdl;
     let lambda = &dd.dof_parent;
@@ -112,7 +114,7 @@ fn full_solve<V: IndexMut<usize, Output = f64> + ?Sized>(h: &DMatrix<f64>, lambd
 
 /// `x ← A⁻¹ x` in place (nv entries). Needs [`factor_mass_matrix`].
 pub fn mass_matrix_solve_in_place(model: &Model, data: &Data, x: &mut [f64]) -> Result<()> {
-    check_factorized(data)?;
+    check_factorized(model, data)?;
     check_len(model, "x", x.len())?;
     full_solve(&data.dynamics.ltdl, &data.dynamics.dof_parent, x);
     Ok(())
@@ -125,7 +127,7 @@ pub fn mass_matrix_solve_matrix_in_place<S: StorageMut<f64, Dyn, Dyn>>(
     data: &Data,
     x: &mut Matrix<f64, Dyn, Dyn, S>,
 ) -> Result<()> {
-    check_factorized(data)?;
+    check_factorized(model, data)?;
     check_len(model, "rows of X", x.nrows())?;
     for mut col in x.column_iter_mut() {
         full_solve(&data.dynamics.ltdl, &data.dynamics.dof_parent, &mut col);
@@ -137,7 +139,7 @@ pub fn mass_matrix_solve_matrix_in_place<S: StorageMut<f64, Dyn, Dyn>>(
 /// `xᵀ A⁻¹ x = yᵀ D⁻¹ y`, the route to `J A⁻¹ Jᵀ` that keeps sparsity.
 /// Needs [`factor_mass_matrix`].
 pub fn mass_matrix_lt_solve_in_place(model: &Model, data: &Data, x: &mut [f64]) -> Result<()> {
-    check_factorized(data)?;
+    check_factorized(model, data)?;
     check_len(model, "x", x.len())?;
     lt_solve(&data.dynamics.ltdl, &data.dynamics.dof_parent, x);
     Ok(())
@@ -145,7 +147,7 @@ pub fn mass_matrix_lt_solve_in_place(model: &Model, data: &Data, x: &mut [f64]) 
 
 /// `x ← L⁻¹ x` with the LTDL factor (nv entries). Needs [`factor_mass_matrix`].
 pub fn mass_matrix_l_solve_in_place(model: &Model, data: &Data, x: &mut [f64]) -> Result<()> {
-    check_factorized(data)?;
+    check_factorized(model, data)?;
     check_len(model, "x", x.len())?;
     l_solve(&data.dynamics.ltdl, &data.dynamics.dof_parent, x);
     Ok(())
@@ -153,7 +155,9 @@ pub fn mass_matrix_l_solve_in_place(model: &Model, data: &Data, x: &mut [f64]) -
 
 /// `D_k`, the k-th pivot of the factorization. Needs [`factor_mass_matrix`].
 pub fn mass_matrix_d(data: &Data, k: usize) -> Result<f64> {
-    check_factorized(data)?;
+    if !data.dynamics.factorized {
+        return Err(Error::invalid("mass matrix factorization", "not computed for the current A"));
+    }
     if k >= data.dynamics.ltdl.nrows() {
         return Err(Error::invalid("k", format!("pivot index {k} out of range (nv = {})", data.dynamics.ltdl.nrows())));
     }
@@ -162,7 +166,7 @@ pub fn mass_matrix_d(data: &Data, k: usize) -> Result<f64> {
 
 /// Writes `A⁻¹` (nv × nv, full and symmetric) into `out`. Needs [`factor_mass_matrix`].
 pub fn mass_matrix_inverse<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &Data, out: &mut Matrix<f64, Dyn, Dyn, S>) -> Result<()> {
-    check_factorized(data)?;
+    check_factorized(model, data)?;
     if out.nrows() != model.nv || out.ncols() != model.nv {
         return Err(Error::shape("out", format!("({0}, {0})", model.nv), format!("({}, {})", out.nrows(), out.ncols())));
     }

@@ -136,6 +136,41 @@ impl OriginInertia {
     }
 }
 
+/// The inertia of a body (`i`, in body coordinates) in world coordinates,
+/// given the body's world pose `x`: `h = m c_w`, `Ī = R I_c Rᵀ + m (|c_w|² 1 − c_w c_wᵀ)`
+/// with `c_w = R c + p`. The congruence `R I_c Rᵀ` computes only its six distinct entries.
+#[inline(always)]
+pub(crate) fn world_inertia(i: &Inertia, x: &Transform) -> OriginInertia {
+    let r = &x.rot;
+    let c = r * i.com + x.trans;
+    let t = r * i.inertia_com;
+    let e = |a: usize, b: usize| t[(a, 0)] * r[(b, 0)] + t[(a, 1)] * r[(b, 1)] + t[(a, 2)] * r[(b, 2)];
+    let m = i.mass;
+    let mc = c * m;
+    let (px, py, pz) = (mc.x * c.x, mc.y * c.y, mc.z * c.z);
+    let ixx = e(0, 0) + py + pz;
+    let iyy = e(1, 1) + px + pz;
+    let izz = e(2, 2) + px + py;
+    let ixy = e(0, 1) - mc.x * c.y;
+    let ixz = e(0, 2) - mc.x * c.z;
+    let iyz = e(1, 2) - mc.y * c.z;
+    OriginInertia { m, h: mc, ibar: Mat3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz) }
+}
+
+/// Checks that `data` was built for `model` (a mismatch is an error, not a panic).
+#[inline]
+pub(crate) fn check_data(model: &Model, data: &Data) -> Result<()> {
+    let dd = &data.dynamics;
+    let nb = model.nbodies();
+    // Data::new sizes every field from the model; these tell a Data built for another model.
+    let ok = data.o_m_i.len() == nb && dd.x_up.len() == nb && dd.dof_parent.len() == model.nv && dd.mass_matrix.nrows() == model.nv;
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::invalid("data", format!("this Data was not built for model '{}' (nv = {}, {nb} bodies)", model.name, model.nv)))
+    }
+}
+
 /// Workspace of the dynamics algorithms, preallocated by [`crate::Data::new`].
 /// Outputs are the public fields named in each function's doc comment; the
 /// others are intermediate quantities, documented for inspection.

@@ -29,6 +29,7 @@ enum Out {
 /// fields `x_up`, `v`, `a`, `f` of `data.dynamics`. Needs nothing to have run.
 pub fn rnea(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64], f_ext: Option<&[Force]>) -> Result<()> {
     model.check_q(q)?;
+    super::check_data(model, data)?;
     model.check_v("v", v)?;
     model.check_v("a", a)?;
     check_fext(model, f_ext)?;
@@ -42,6 +43,7 @@ pub fn rnea(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64], f_e
 /// Reads `q`, `v`. Writes `data.dynamics.b` and the RNEA workspace.
 pub fn coriolis_centrifugal(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
     model.check_q(q)?;
+    super::check_data(model, data)?;
     model.check_v("v", v)?;
     pass(model, &mut data.dynamics, q, Some(v), None, Motion::zero(), None, Out::B);
     Ok(())
@@ -120,6 +122,7 @@ fn backward(model: &Model, x_up: &[crate::spatial::Transform], f: &mut [Force], 
 /// Reads `q`. Writes `data.dynamics.g` and the RNEA workspace (`x_up`, `a`, `f`).
 pub fn gravity(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     model.check_q(q)?;
+    super::check_data(model, data)?;
     let DynamicsData { x_up, a: ab, f, g, .. } = &mut data.dynamics;
     let g0 = -model.gravity;
     for (i, j) in model.joints.iter().enumerate() {
