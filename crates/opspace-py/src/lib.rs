@@ -2,6 +2,7 @@
 //! exceptions, the GIL. No algorithm lives here.
 
 pub mod convert;
+pub mod dynamics;
 pub mod io;
 pub mod robot;
 

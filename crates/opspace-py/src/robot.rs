@@ -127,8 +127,8 @@ impl PyRobot {
     fn total_mass(&self) -> f64 {
         self.model.total_mass
     }
-    /// Gravity in the world frame (m/s²).
-    #[getter]
+    /// Gravity in the world frame (m/s²). (`gravity(q)` is the gravity vector g(q) of the dynamics.)
+    #[getter(gravity_vector)]
     fn gravity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, self.model.gravity.as_slice())
     }
