@@ -1,7 +1,9 @@
-//! RNEA, CRBA, ABA, the gravity pass and the LTDL factorization on planar_2r
-//! and a 7-dof arm (the built-in "panda" when the model library has it, else a
-//! chain with Panda's joint placements). Pinocchio 4.1 C++ on this machine
-//! (issue 3): Panda RNEA 0.83 µs, CRBA 0.56 µs, ABA 1.6 µs.
+//! RNEA, CRBA, ABA, the gravity pass and the LTDL factorization on planar_2r,
+//! the built-in Panda and Talos (example-robot-data's talos_reduced.urdf with a
+//! floating base, nv = 38, when that package is installed). Pinocchio 4.1 C++
+//! on this machine (issue 3): Panda RNEA 0.83 µs, CRBA 0.56 µs, ABA 1.6 µs;
+//! Talos RNEA 5.5 µs, CRBA 4.1 µs, ABA 10.9 µs. `python benchmarks/bench_dynamics.py`
+//! compares from Python, side by side.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use opspace::{dynamics, Data, Model};
@@ -11,6 +13,19 @@ use std::hint::black_box;
 #[allow(dead_code)]
 mod dynamics_common;
 
+/// The robots folder of the PyPI package example-robot-data, if installed.
+fn erd_robots() -> Option<std::path::PathBuf> {
+    if let Ok(p) = std::env::var("ERD_ROBOTS") {
+        return Some(p.into());
+    }
+    let out = std::process::Command::new("python3")
+        .args(["-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"])
+        .output()
+        .ok()?;
+    let p = std::path::PathBuf::from(String::from_utf8(out.stdout).ok()?.trim()).join("cmeel.prefix/share/example-robot-data/robots");
+    p.is_dir().then_some(p)
+}
+
 fn models() -> Vec<(String, Model)> {
     let mut v = vec![("planar_2r".to_string(), opspace::io::models::load("planar_2r").unwrap())];
     if opspace::io::models::NAMES.contains(&"panda") {
@@ -18,7 +33,16 @@ fn models() -> Vec<(String, Model)> {
     } else {
         v.push(("panda_like".to_string(), dynamics_common::panda_like()));
     }
-    v.push(("floating_tree12".to_string(), dynamics_common::random_tree(21, 12, true)));
+    match erd_robots() {
+        Some(root) => {
+            let opts = opspace::io::urdf::UrdfOptions { floating_base: true, ..Default::default() };
+            match opspace::io::urdf::load_urdf_file(root.join("talos_data/robots/talos_reduced.urdf"), &opts) {
+                Ok(m) => v.push(("talos".to_string(), m)),
+                Err(e) => eprintln!("talos not loaded: {e}"),
+            }
+        }
+        None => eprintln!("example-robot-data not found (set ERD_ROBOTS): no Talos benchmark"),
+    }
     v
 }
 
