@@ -5,7 +5,7 @@
 //! Talos RNEA 5.5 µs, CRBA 4.1 µs, ABA 10.9 µs. `python benchmarks/bench_dynamics.py`
 //! compares from Python, side by side.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, Criterion};
 use opspace::{dynamics, Data, Model};
 use std::hint::black_box;
 
@@ -80,4 +80,50 @@ criterion_group! {
     config = Criterion::default().warm_up_time(std::time::Duration::from_millis(300)).measurement_time(std::time::Duration::from_secs(1));
     targets = bench
 }
-criterion_main!(benches);
+/// Best of 200 batches of 2000 calls, in ns per call: the statistic of
+/// benchmarks/pin_dynamics.cpp, for a side-by-side run on a shared machine.
+fn min_batch<F: FnMut()>(mut f: F) -> f64 {
+    let n = 2000;
+    let mut best = f64::INFINITY;
+    for _ in 0..200 {
+        let t = std::time::Instant::now();
+        for _ in 0..n {
+            f();
+        }
+        best = best.min(t.elapsed().as_secs_f64() / n as f64);
+    }
+    best * 1e9
+}
+
+/// `OPSPACE_MIN_BATCH=1`: the URDF robots of example-robot-data (the same files
+/// as the Pinocchio side), timed by [`min_batch`].
+fn min_batch_report() {
+    let Some(root) = erd_robots() else {
+        eprintln!("example-robot-data not found (set ERD_ROBOTS)");
+        return;
+    };
+    let cases = [("panda.urdf", "panda_description/urdf/panda.urdf", false), ("talos_reduced.urdf", "talos_data/robots/talos_reduced.urdf", true)];
+    for (name, rel, floating) in cases {
+        let opts = opspace::io::urdf::UrdfOptions { floating_base: floating, ..Default::default() };
+        let m = opspace::io::urdf::load_urdf_file(root.join(rel), &opts).expect("URDF loads");
+        let mut d = Data::new(&m);
+        let q = m.random_configuration(0);
+        let v: Vec<f64> = (0..m.nv).map(|k| 0.3 - 0.1 * k as f64).collect();
+        let a: Vec<f64> = (0..m.nv).map(|k| 0.2 + 0.05 * k as f64).collect();
+        let fk = min_batch(|| opspace::kinematics::forward_kinematics(&m, &mut d, black_box(&q)).unwrap());
+        let rnea = min_batch(|| dynamics::rnea(&m, &mut d, black_box(&q), black_box(&v), black_box(&a), None).unwrap());
+        let crba = min_batch(|| dynamics::crba(&m, &mut d, black_box(&q)).unwrap());
+        let aba = min_batch(|| dynamics::aba(&m, &mut d, black_box(&q), black_box(&v), black_box(&a), None).unwrap());
+        let g = min_batch(|| dynamics::gravity(&m, &mut d, black_box(&q)).unwrap());
+        println!("{name} nv={} fk {fk:.1} rnea {rnea:.1} crba {crba:.1} aba {aba:.1} gravity {g:.1} ns", m.nv);
+    }
+}
+
+fn main() {
+    if std::env::var_os("OPSPACE_MIN_BATCH").is_some() {
+        min_batch_report();
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
