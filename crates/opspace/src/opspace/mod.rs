@@ -1,6 +1,8 @@
 //! Operational space: generalized inverses, task representations E(x), task
 //! Jacobians, singularity analysis, inverse kinematics, and Λ, μ, p, J̄, N.
 
+pub mod dynamics;
+
 use crate::model::Model;
 
 pub mod ik;
@@ -11,11 +13,24 @@ pub mod singularity;
 pub mod task_jacobian;
 
 /// Workspace of the operational-space algorithms (preallocated by [`crate::Data::new`]).
-#[derive(Clone, Debug, Default)]
-pub struct OpspaceData {}
+#[derive(Clone, Debug)]
+pub struct OpspaceData {
+    /// A = LᵀL of the last [`dynamics::LtlFactor::factorize`].
+    pub factor: dynamics::LtlFactor,
+    /// Λ, μ, p, J̄, N of a frame's 6-D task (resized for other task dimensions).
+    pub task: dynamics::TaskDynamics,
+    /// A frame Jacobian (6 × nv) and its J̇q̇, filled by [`dynamics::frame_task_dynamics`].
+    pub jacobian: nalgebra::DMatrix<f64>,
+    pub jdot_v: nalgebra::DVector<f64>,
+}
 
 impl OpspaceData {
-    pub fn new(_model: &Model) -> Self {
-        OpspaceData {}
+    pub fn new(model: &Model) -> Self {
+        OpspaceData {
+            factor: dynamics::LtlFactor::new(model),
+            task: dynamics::TaskDynamics::new(6, model.nv),
+            jacobian: nalgebra::DMatrix::zeros(6, model.nv),
+            jdot_v: nalgebra::DVector::zeros(6),
+        }
     }
 }
