@@ -1,1 +1,4 @@
 //! Controllers of the notes: functions of (model, state, time) to torques.
+
+pub mod orientation;
+pub mod trajectory;
