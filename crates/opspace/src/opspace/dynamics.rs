@@ -14,8 +14,8 @@
 //!
 //! ## The route to Λ⁻¹
 //!
-//! No inverse of A is formed. A is factored as `A = Lᵀ L` with Featherstone's
-//! LTL factorization (Featherstone, "Efficient factorization of the joint-space
+//! No inverse of A is formed. A is factored as `A = Lᵀ D L` with Featherstone's
+//! LTDL factorization (Featherstone, "Efficient factorization of the joint-space
 //! inertia matrix for branched kinematic trees", IJRR 24(6), 2005; RBDA §6.5),
 //! which visits only the ancestors of each dof: L has exactly the sparsity of A
 //! (L_kj ≠ 0 only if j is an ancestor of k), no fill-in, cost O(Σ dᵢ²) for depths dᵢ.
@@ -23,8 +23,8 @@
 //! IJRR 29(10), 2010):
 //!
 //! ```text
-//! Y = J L⁻¹   (solved backwards over the tree, Y L = J)      Λ⁻¹ = Y Yᵀ
-//! J̄ = L⁻¹ (Yᵀ Λ)   (solved forwards over the tree)
+//! Y = J L⁻¹   (solved backwards over the tree, Y L = J)      Λ⁻¹ = Y D⁻¹ Yᵀ
+//! J̄ = L⁻¹ D⁻¹ (Yᵀ Λ)   (solved forwards over the tree)
 //! ```
 //!
 //! A column of Y is zero when its dof and all its descendants do not move the
@@ -52,22 +52,75 @@ use nalgebra::{DMatrix, DVector, Dyn, Matrix, Storage};
 
 const NONE: usize = usize::MAX;
 
-/// `A = Lᵀ L`, with L lower triangular and the sparsity of the tree.
-///
-/// Built by [`LtlFactor::new`] (allocates), refreshed by [`LtlFactor::factorize`]
-/// (no allocation).
-#[derive(Clone, Debug)]
-pub struct LtlFactor {
-    /// L in the lower triangle (the strict upper triangle holds A's, unused).
-    pub l: DMatrix<f64>,
-    /// Parent of each dof (`usize::MAX`: none): the previous dof of the same
-    /// joint, else the last dof of the parent body's joint.
-    pub dof_parent: Vec<usize>,
-    /// Whether `l` holds the factor of the last `factorize`.
-    pub ready: bool,
+/// A borrowed LTDL factorization `A = Lᵀ D L` of the joint-space inertia
+/// matrix (Featherstone 2005; RBDA §6.5): `ltdl` holds D on its diagonal and
+/// the unit lower-triangular L strictly below it, with the sparsity of the tree
+/// (L_kj ≠ 0 only if dof j is an ancestor of dof k); `dof_parent[k]` is λ(k),
+/// the dof above k (`usize::MAX`: none).
+#[derive(Clone, Copy, Debug)]
+pub struct AFactor<'a> {
+    pub ltdl: &'a DMatrix<f64>,
+    pub dof_parent: &'a [usize],
 }
 
-impl LtlFactor {
+impl<'a> AFactor<'a> {
+    #[inline]
+    pub fn n(&self) -> usize {
+        self.dof_parent.len()
+    }
+
+    /// `y ← L⁻ᵀ y` in place (solves Lᵀ x = y over the tree, leaves first).
+    #[inline]
+    pub fn solve_lt(&self, y: &mut [f64]) {
+        let (l, p) = (self.ltdl, self.dof_parent);
+        for k in (0..self.n()).rev() {
+            let yk = y[k];
+            if yk == 0.0 {
+                continue;
+            }
+            let mut i = p[k];
+            while i != NONE {
+                y[i] -= l[(k, i)] * yk;
+                i = p[i];
+            }
+        }
+    }
+
+    /// `y ← L⁻¹ y` in place (solves L x = y, root first).
+    #[inline]
+    pub fn solve_l(&self, y: &mut [f64]) {
+        let (l, p) = (self.ltdl, self.dof_parent);
+        for k in 0..self.n() {
+            let mut s = y[k];
+            let mut j = p[k];
+            while j != NONE {
+                s -= l[(k, j)] * y[j];
+                j = p[j];
+            }
+            y[k] = s;
+        }
+    }
+
+    /// `y ← A⁻¹ y = L⁻¹ D⁻¹ L⁻ᵀ y` in place.
+    pub fn solve(&self, y: &mut [f64]) {
+        self.solve_lt(y);
+        for (k, v) in y.iter_mut().enumerate() {
+            *v /= self.ltdl[(k, k)];
+        }
+        self.solve_l(y);
+    }
+}
+
+/// An owned LTDL factorization, for an A that does not come from
+/// [`crate::dynamics::crba`] (a user's matrix, a test's). With a model's own A,
+/// use [`crate::dynamics::factor_mass_matrix`] and [`AFactor`] on `data.dynamics`.
+#[derive(Clone, Debug)]
+pub struct Ltdl {
+    pub ltdl: DMatrix<f64>,
+    pub dof_parent: Vec<usize>,
+}
+
+impl Ltdl {
     pub fn new(model: &Model) -> Self {
         let n = model.nv;
         let mut dof_parent = vec![NONE; n];
@@ -83,97 +136,50 @@ impl LtlFactor {
                 };
             }
         }
-        LtlFactor { l: DMatrix::zeros(n, n), dof_parent, ready: false }
+        Ltdl { ltdl: DMatrix::zeros(n, n), dof_parent }
     }
 
-    #[inline]
-    pub fn n(&self) -> usize {
-        self.dof_parent.len()
+    pub fn view(&self) -> AFactor<'_> {
+        AFactor { ltdl: &self.ltdl, dof_parent: &self.dof_parent }
     }
 
-    /// Factors the joint-space inertia matrix `a` (nv × nv, symmetric positive
-    /// definite; only its lower triangle is read).
-    ///
-    /// Reads `a`; writes `self.l`. Errors: a shape other than nv × nv, a
-    /// non-finite entry, or a pivot that is not positive ([`Error::Singular`]).
+    /// Factors `a` (nv × nv, symmetric positive definite with the sparsity of
+    /// the tree; its lower triangle is read) as Lᵀ D L (RBDA Table 6.3).
+    /// Errors: the shape, a non-finite entry, a non-positive pivot ([`Error::Singular`]).
     pub fn factorize<S: Storage<f64, Dyn, Dyn>>(&mut self, a: &Matrix<f64, Dyn, Dyn, S>) -> Result<()> {
-        let n = self.n();
+        let n = self.dof_parent.len();
         if a.nrows() != n || a.ncols() != n {
             return Err(Error::shape("A", format!("({n}, {n})"), format!("({}, {})", a.nrows(), a.ncols())));
         }
-        self.ready = false;
         for c in 0..n {
             for r in c..n {
                 let x = a[(r, c)];
                 if !x.is_finite() {
                     return Err(Error::NonFinite { what: "A".into(), index: r + n * c, value: x });
                 }
-                self.l[(r, c)] = x;
+                self.ltdl[(r, c)] = x;
             }
         }
         let p = &self.dof_parent;
-        let h = &mut self.l;
-        // Featherstone 2005, Table 2 (LTL), 0-based: k from the leaves to the root.
+        let h = &mut self.ltdl;
         for k in (0..n).rev() {
             let d = h[(k, k)];
             if !(d > 0.0) {
                 return Err(Error::Singular(format!("A is not positive definite (pivot {d:e} at dof {k})")));
             }
-            let d = d.sqrt();
-            h[(k, k)] = d;
             let mut i = p[k];
             while i != NONE {
-                h[(k, i)] /= d;
-                i = p[i];
-            }
-            let mut i = p[k];
-            while i != NONE {
-                let lki = h[(k, i)];
+                let a = h[(k, i)] / d;
                 let mut j = i;
                 while j != NONE {
-                    h[(i, j)] -= lki * h[(k, j)];
+                    h[(i, j)] -= a * h[(k, j)];
                     j = p[j];
                 }
+                h[(k, i)] = a;
                 i = p[i];
             }
         }
-        self.ready = true;
         Ok(())
-    }
-
-    /// `y ← L⁻ᵀ y` in place (a vector of nv; solves Lᵀ x = y over the tree,
-    /// leaves first). Needs [`Self::factorize`].
-    pub fn solve_lt(&self, y: &mut [f64]) {
-        let (l, p) = (&self.l, &self.dof_parent);
-        for k in (0..self.n()).rev() {
-            let yk = y[k] / l[(k, k)];
-            y[k] = yk;
-            let mut i = p[k];
-            while i != NONE {
-                y[i] -= l[(k, i)] * yk;
-                i = p[i];
-            }
-        }
-    }
-
-    /// `y ← L⁻¹ y` in place (solves L x = y, root first). Needs [`Self::factorize`].
-    pub fn solve_l(&self, y: &mut [f64]) {
-        let (l, p) = (&self.l, &self.dof_parent);
-        for k in 0..self.n() {
-            let mut s = y[k];
-            let mut j = p[k];
-            while j != NONE {
-                s -= l[(k, j)] * y[j];
-                j = p[j];
-            }
-            y[k] = s / l[(k, k)];
-        }
-    }
-
-    /// `y ← A⁻¹ y = L⁻¹ L⁻ᵀ y` in place. Needs [`Self::factorize`].
-    pub fn solve(&self, y: &mut [f64]) {
-        self.solve_lt(y);
-        self.solve_l(y);
     }
 }
 
@@ -284,10 +290,10 @@ impl TaskDynamics {
     }
 }
 
-fn check_task<S: Storage<f64, Dyn, Dyn>>(factor: &LtlFactor, j: &Matrix<f64, Dyn, Dyn, S>, out: &TaskDynamics) -> Result<()> {
+fn check_task<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, j: &Matrix<f64, Dyn, Dyn, S>, out: &TaskDynamics) -> Result<()> {
     let n = factor.n();
-    if !factor.ready {
-        return Err(Error::invalid("A factor", "factorize A first (LtlFactor::factorize)"));
+    if factor.ltdl.nrows() != n || factor.ltdl.ncols() != n {
+        return Err(Error::shape("A factor", format!("({n}, {n})"), format!("({}, {})", factor.ltdl.nrows(), factor.ltdl.ncols())));
     }
     if j.ncols() != n || j.nrows() == 0 {
         return Err(Error::shape("task Jacobian", format!("(m, {n}) with m ≥ 1"), format!("({}, {})", j.nrows(), j.ncols())));
@@ -310,14 +316,15 @@ fn check_task<S: Storage<f64, Dyn, Dyn>>(factor: &LtlFactor, j: &Matrix<f64, Dyn
     Ok(())
 }
 
-/// Λ⁻¹ = J A⁻¹ Jᵀ = (J L⁻¹)(J L⁻¹)ᵀ, the inverse operational-space inertia.
+/// Λ⁻¹ = J A⁻¹ Jᵀ = Y D⁻¹ Yᵀ with Y = J L⁻¹, the inverse operational-space
+/// inertia (Featherstone 2010, §4).
 ///
-/// Reads the factor of A ([`LtlFactor::factorize`] must have run) and `j`
-/// (m × nv, finite). Writes `out.y` and `out.lambda_inv`.
-pub fn lambda_inverse<S: Storage<f64, Dyn, Dyn>>(factor: &LtlFactor, j: &Matrix<f64, Dyn, Dyn, S>, out: &mut TaskDynamics) -> Result<()> {
+/// Reads the factor of A (see [`AFactor`]) and `j` (m × nv, finite). Writes
+/// `out.y` and `out.lambda_inv`.
+pub fn lambda_inverse<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, j: &Matrix<f64, Dyn, Dyn, S>, out: &mut TaskDynamics) -> Result<()> {
     check_task(factor, j, out)?;
     let (m, n) = (out.m, out.n);
-    let (l, p) = (&factor.l, &factor.dof_parent);
+    let (l, p) = (factor.ltdl, factor.dof_parent);
     let y = &mut out.y;
     for c in 0..n {
         for r in 0..m {
@@ -328,30 +335,31 @@ pub fn lambda_inverse<S: Storage<f64, Dyn, Dyn>>(factor: &LtlFactor, j: &Matrix<
     // subtree, does not move the task) costs one scan.
     let li = &mut out.lambda_inv;
     li.fill(0.0);
+    let ys = y.as_mut_slice();
+    let ls = li.as_mut_slice();
     for k in (0..n).rev() {
         let col = k * m;
-        let ys = y.as_mut_slice();
         if ys[col..col + m].iter().all(|&v| v == 0.0) {
             continue;
         }
-        let d = 1.0 / l[(k, k)];
-        ys[col..col + m].iter_mut().for_each(|v| *v *= d);
         let mut i = p[k];
-        while i != NONE {
-            let lki = l[(k, i)];
+        {
             let (lo, hi) = ys.split_at_mut(col);
             let yk = &hi[..m];
-            let yi = &mut lo[i * m..i * m + m];
-            for r in 0..m {
-                yi[r] -= lki * yk[r];
+            while i != NONE {
+                let lki = l[(k, i)];
+                let yi = &mut lo[i * m..i * m + m];
+                for r in 0..m {
+                    yi[r] -= lki * yk[r];
+                }
+                i = p[i];
             }
-            i = p[i];
         }
-        // Λ⁻¹ += y_k y_kᵀ (upper triangle)
+        // Λ⁻¹ += y_k y_kᵀ / D_k (upper triangle)
+        let dinv = 1.0 / l[(k, k)];
         let yk = &ys[col..col + m];
-        let ls = li.as_mut_slice();
         for b in 0..m {
-            let ykb = yk[b];
+            let ykb = yk[b] * dinv;
             if ykb == 0.0 {
                 continue;
             }
@@ -544,12 +552,12 @@ pub fn invert_lambda(reg: Regularization, out: &mut TaskDynamics) -> Result<Regu
     Ok(out.status)
 }
 
-/// J̄ = A⁻¹ Jᵀ Λ = L⁻¹ (Yᵀ Λ) and N = I − J̄ J.
+/// J̄ = A⁻¹ Jᵀ Λ = L⁻¹ D⁻¹ (Yᵀ Λ) and N = I − J̄ J.
 ///
 /// Reads the factor, `j`, `out.y` and `out.lambda` (from [`lambda_inverse`] and
 /// [`invert_lambda`] with the same `j`). Writes `out.jbar` and `out.nullspace`.
 pub fn dynamically_consistent_inverse<S: Storage<f64, Dyn, Dyn>>(
-    factor: &LtlFactor,
+    factor: &AFactor,
     j: &Matrix<f64, Dyn, Dyn, S>,
     out: &mut TaskDynamics,
 ) -> Result<()> {
@@ -557,10 +565,13 @@ pub fn dynamically_consistent_inverse<S: Storage<f64, Dyn, Dyn>>(
     let (m, n) = (out.m, out.n);
     // Z = Yᵀ Λ (n × m)
     out.z.gemm_tr(1.0, &out.y, &out.lambda, 0.0);
-    // J̄ = L⁻¹ Z, column by column
+    // J̄ = L⁻¹ D⁻¹ Z, column by column
     out.jbar.copy_from(&out.z);
     for c in 0..m {
         let col = &mut out.jbar.as_mut_slice()[c * n..(c + 1) * n];
+        for (k, v) in col.iter_mut().enumerate() {
+            *v /= factor.ltdl[(k, k)];
+        }
         factor.solve_l(col);
     }
     // N = I − J̄ J
@@ -597,11 +608,11 @@ pub fn coriolis_and_gravity(jdot_v: &[f64], b: &[f64], g: &[f64], out: &mut Task
 
 /// All of Λ⁻¹, Λ, J̄, N, μ and p of the task `j` in one call.
 ///
-/// Reads the factor of A ([`LtlFactor::factorize`] first), `j` (m × nv),
+/// Reads the factor of A (see [`AFactor`]), `j` (m × nv),
 /// `jdot_v` (m), `b`, `g` (nv). Writes every field of `out` (which must have
 /// been made for m: [`TaskDynamics::new`] / [`TaskDynamics::resize`]).
 pub fn task_dynamics<S: Storage<f64, Dyn, Dyn>>(
-    factor: &LtlFactor,
+    factor: &AFactor,
     j: &Matrix<f64, Dyn, Dyn, S>,
     jdot_v: &[f64],
     b: &[f64],
@@ -617,7 +628,7 @@ pub fn task_dynamics<S: Storage<f64, Dyn, Dyn>>(
 }
 
 /// `out = A⁻¹ x` for a vector x (nv) through the factor.
-pub fn solve_a(factor: &LtlFactor, x: &[f64], out: &mut [f64]) -> Result<()> {
+pub fn solve_a(factor: &AFactor, x: &[f64], out: &mut [f64]) -> Result<()> {
     let n = factor.n();
     crate::error::check_vector("x", x, n)?;
     if out.len() != n {

@@ -15,11 +15,9 @@ pub mod task_jacobian;
 /// Workspace of the operational-space algorithms (preallocated by [`crate::Data::new`]).
 #[derive(Clone, Debug)]
 pub struct OpspaceData {
-    /// A = LᵀL of the last [`dynamics::LtlFactor::factorize`].
-    pub factor: dynamics::LtlFactor,
     /// Λ, μ, p, J̄, N of a frame's 6-D task (resized for other task dimensions).
     pub task: dynamics::TaskDynamics,
-    /// A frame Jacobian (6 × nv) and its J̇q̇, filled by [`dynamics::frame_task_dynamics`].
+    /// A frame Jacobian (6 × nv) and its J̇q̇, scratch of the frame-task conveniences.
     pub jacobian: nalgebra::DMatrix<f64>,
     pub jdot_v: nalgebra::DVector<f64>,
 }
@@ -27,7 +25,6 @@ pub struct OpspaceData {
 impl OpspaceData {
     pub fn new(model: &Model) -> Self {
         OpspaceData {
-            factor: dynamics::LtlFactor::new(model),
             task: dynamics::TaskDynamics::new(6, model.nv),
             jacobian: nalgebra::DMatrix::zeros(6, model.nv),
             jdot_v: nalgebra::DVector::zeros(6),
