@@ -1,4 +1,127 @@
 //! Controllers of the notes: functions of (model, state, time) to torques.
+//!
+//! Every controller owns a model **estimate** ([`Estimate`]: its own
+//! [`Model`] and [`Data`]) that is separate from the simulated robot, so that
+//! model error can be studied (build the estimate from a perturbed model).
+//! Each implements [`Controller`]; after construction a call to
+//! [`Controller::torque`] allocates nothing.
+//!
+//! * [`joint`]: joint-space PD with gravity compensation, computed torque.
+//! * [`task_pd`]: task-oriented control Γ = JᵀF, F = −∇V_goal − k_v ẋ + p̂ (no decoupling).
+//! * [`opspace_controller`]: dynamic decoupling F = Λ̂F* + μ̂ + p̂ with goal,
+//!   velocity-saturated and tracking laws, a strict hierarchy of tasks with a
+//!   posture in the remaining nullspace, and unified motion/force control.
+//! * [`task`]: the frame tasks (position rows, orientation errors, targets, laws).
+//! * [`trajectory`], [`orientation`]: x_d, ẋ_d, ẍ_d and the notes' orientation errors.
 
+pub mod joint;
+pub mod opspace_controller;
 pub mod orientation;
+pub mod task;
+pub mod task_pd;
 pub mod trajectory;
+
+pub use joint::{ComputedTorque, JointPd};
+pub use opspace_controller::{ForceControl, OpspaceController, Posture};
+pub use task::{FrameTask, Law};
+pub use task_pd::TaskPd;
+
+use crate::data::Data;
+use crate::dynamics;
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::spatial::Vec3;
+use nalgebra::DVector;
+
+/// A controller: Γ for the state (q, q̇) at time t.
+pub trait Controller: Send {
+    /// Writes the joint torques Γ (nv) for time `t` and state (`q`, `v`) into `out_tau`.
+    fn torque(&mut self, t: f64, q: &[f64], v: &[f64], out_tau: &mut [f64]) -> Result<()>;
+    /// Number of task coordinates logged by [`Controller::task_state`] (0: none).
+    fn task_dim(&self) -> usize {
+        0
+    }
+    /// The task coordinates x and their desired values x_d at the last `torque` call.
+    fn task_state(&self, _x: &mut [f64], _x_d: &mut [f64]) {}
+    /// The contact forces measured by the simulator (world axes, applied by the
+    /// environment on the robot), one per contact point, before each `torque` call.
+    fn sense_contacts(&mut self, _forces: &[Vec3]) {}
+}
+
+/// A gain must be finite and non-negative.
+pub fn check_gain(what: &str, value: f64) -> Result<()> {
+    if !value.is_finite() {
+        return Err(Error::NonFinite { what: what.into(), index: 0, value });
+    }
+    if value < 0.0 {
+        return Err(Error::invalid(what, format!("a gain must be non-negative, got {value}")));
+    }
+    Ok(())
+}
+
+/// A controller's model of the robot, with its own workspace and the joint-space
+/// quantities of the last [`Estimate::update`].
+#[derive(Clone, Debug)]
+pub struct Estimate {
+    pub model: Model,
+    pub data: Data,
+    /// b̂ + ĝ (RNEA at q̈ = 0).
+    pub bg: DVector<f64>,
+    /// ĝ.
+    pub g: DVector<f64>,
+    /// b̂.
+    pub b: DVector<f64>,
+}
+
+/// What an [`Estimate::update`] computes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Needs {
+    pub kinematics: bool,
+    pub mass_matrix: bool,
+    pub bias: bool,
+}
+
+impl Estimate {
+    pub fn new(model: Model) -> Self {
+        let data = Data::new(&model);
+        let n = model.nv;
+        Estimate { model, data, bg: DVector::zeros(n), g: DVector::zeros(n), b: DVector::zeros(n) }
+    }
+
+    /// Forward kinematics with velocity (frame poses, J, J̇q̇), then as asked:
+    /// Â (CRBA) and its LTDL factorization, b̂ + ĝ, ĝ and b̂. Reads `q`, `v`;
+    /// writes `self.data` and `bg`, `g`, `b`. Gravity alone is always computed.
+    pub(crate) fn update(&mut self, q: &[f64], v: &[f64], needs: Needs) -> Result<()> {
+        let (m, d) = (&self.model, &mut self.data);
+        if needs.mass_matrix {
+            dynamics::crba(m, d, q)?;
+            dynamics::factor_mass_matrix(m, d)?;
+        }
+        if needs.kinematics {
+            crate::kinematics::forward_kinematics_with_velocity(m, d, q, v)?;
+        }
+        dynamics::gravity(m, d, q)?;
+        self.g.copy_from(&d.dynamics.g);
+        if needs.bias {
+            let zero = &mut self.b; // reuse b's storage as the zero acceleration
+            zero.fill(0.0);
+            dynamics::rnea(m, d, q, v, zero.as_slice(), None)?;
+            self.bg.copy_from(&d.dynamics.tau);
+            self.b.copy_from(&self.bg);
+            self.b -= &self.g;
+        }
+        Ok(())
+    }
+
+    /// The factor of Â from the last update (mass matrix requested).
+    pub fn factor(&self) -> crate::opspace::dynamics::AFactor<'_> {
+        crate::opspace::dynamics::AFactor { ltdl: &self.data.dynamics.ltdl, dof_parent: &self.data.dynamics.dof_parent }
+    }
+}
+
+pub(crate) fn check_tau_out(model: &Model, out: &[f64]) -> Result<()> {
+    if out.len() != model.nv {
+        return Err(Error::shape("out_tau", format!("({},)", model.nv), format!("({},)", out.len())));
+    }
+    Ok(())
+}

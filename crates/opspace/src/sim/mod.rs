@@ -1,1 +1,359 @@
-//! Simulation: integrators, environment contact, logs.
+//! Simulation: fixed-step integration of the forward dynamics (ABA) in closed
+//! loop with a [`Controller`], optional joint position and torque limits, a
+//! compliant plane contact, and a [`Log`].
+//!
+//! One step from t to t + dt:
+//! 1. the contact forces at (q, q̇) are computed and given to the controller
+//!    ([`Controller::sense_contacts`]);
+//! 2. Γ = controller(t, q, q̇), clipped to the effort limits if asked, zero on a
+//!    floating base's (unactuated) dofs; held constant over the step;
+//! 3. the row (t, q, q̇, Γ, x, x_d, contact forces) is logged;
+//! 4. the state is advanced by [`Integrator::SemiImplicitEuler`]
+//!    (q̇ ← q̇ + dt q̈(q, q̇), q ← q ⊕ dt q̇) or [`Integrator::Rk4`] (classical
+//!    Runge–Kutta on (q, q̇), the configuration moved with
+//!    [`Model::integrate`]; the contact force is re-evaluated at every stage);
+//! 5. joint limits (if on): a coordinate past its limit is put back on it and
+//!    its velocity into the limit is removed (an inelastic stop);
+//! 6. divergence: a NaN or infinite entry, |q̇ᵢ| above `max_speed` or |qᵢ| above
+//!    `max_position` stops the run with [`Error::Diverged`] (time, step, which
+//!    quantity); the log keeps every row up to that step.
+//!
+//! With a floating base, RK4 adds velocities of different stages in the
+//! tangent space at q, which is exact for the other joints and second order
+//! for the base's rotation.
+
+pub mod contact;
+pub mod log;
+
+pub use contact::{ContactPoint, Plane};
+pub use log::Log;
+
+use crate::control::Controller;
+use crate::data::Data;
+use crate::dynamics;
+use crate::error::{Error, Result};
+use crate::kinematics;
+use crate::model::{JointKind, Model};
+use crate::spatial::{Force, Vec3};
+
+/// The integration scheme.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Integrator {
+    SemiImplicitEuler,
+    Rk4,
+}
+
+impl std::str::FromStr for Integrator {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "euler" | "semi_implicit_euler" => Ok(Integrator::SemiImplicitEuler),
+            "rk4" => Ok(Integrator::Rk4),
+            _ => Err(Error::invalid("integrator", format!("'{s}' is neither 'euler' nor 'rk4'"))),
+        }
+    }
+}
+
+/// Settings of a simulation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimConfig {
+    /// Time step (s), > 0.
+    pub dt: f64,
+    pub integrator: Integrator,
+    /// Enforce the model's position limits.
+    pub joint_limits: bool,
+    /// Clip Γ to the model's effort limits.
+    pub torque_limits: bool,
+    /// Runaway bounds of the divergence check.
+    pub max_speed: f64,
+    pub max_position: f64,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        SimConfig { dt: 1e-3, integrator: Integrator::Rk4, joint_limits: false, torque_limits: false, max_speed: 1e3, max_position: 1e4 }
+    }
+}
+
+impl SimConfig {
+    pub fn validate(&self) -> Result<()> {
+        if !(self.dt > 0.0) || !self.dt.is_finite() {
+            return Err(Error::invalid("dt", format!("the time step must be positive and finite, got {}", self.dt)));
+        }
+        if !(self.max_speed > 0.0) || !(self.max_position > 0.0) {
+            return Err(Error::invalid("runaway bounds", "max_speed and max_position must be positive"));
+        }
+        Ok(())
+    }
+}
+
+/// A simulated robot (its own true [`Model`]) and its state.
+pub struct Simulator {
+    pub model: Model,
+    pub data: Data,
+    pub config: SimConfig,
+    pub q: Vec<f64>,
+    pub v: Vec<f64>,
+    /// Time and the number of steps taken since [`Simulator::set_state`].
+    pub t: f64,
+    pub steps: usize,
+    t0: f64,
+    pub plane: Option<Plane>,
+    pub contacts: Vec<ContactPoint>,
+    /// Contact forces on the robot (world) at the start of the last step.
+    pub contact_forces: Vec<Vec3>,
+    /// Γ applied during the last step.
+    pub tau: Vec<f64>,
+    pub log: Log,
+    fext: Vec<Force>,
+    task_x: Vec<f64>,
+    task_xd: Vec<f64>,
+    qs: Vec<f64>,
+    vs: Vec<f64>,
+    kv: [Vec<f64>; 4],
+    ka: [Vec<f64>; 4],
+    sum: Vec<f64>,
+    floating_dofs: usize,
+}
+
+impl Simulator {
+    /// A simulator at the neutral configuration, at rest, t = 0.
+    pub fn new(model: Model, config: SimConfig) -> Result<Self> {
+        config.validate()?;
+        let (nq, nv, nb) = (model.nq, model.nv, model.nbodies());
+        let data = Data::new(&model);
+        let q = model.neutral();
+        let floating_dofs = model.joints.iter().filter(|j| j.kind == JointKind::Floating).map(|_| 6).sum::<usize>();
+        let floating_dofs = if model.floating_base { floating_dofs.min(6) } else { 0 };
+        let mk = || vec![0.0; nv];
+        Ok(Simulator {
+            log: Log::new(nq, nv, 0, 0),
+            data,
+            config,
+            q,
+            v: vec![0.0; nv],
+            t: 0.0,
+            steps: 0,
+            t0: 0.0,
+            plane: None,
+            contacts: Vec::new(),
+            contact_forces: Vec::new(),
+            tau: vec![0.0; nv],
+            fext: vec![Force::zero(); nb],
+            task_x: Vec::new(),
+            task_xd: Vec::new(),
+            qs: vec![0.0; nq],
+            vs: vec![0.0; nv],
+            kv: [mk(), mk(), mk(), mk()],
+            ka: [mk(), mk(), mk(), mk()],
+            sum: vec![0.0; nv],
+            floating_dofs,
+            model,
+        })
+    }
+
+    /// Sets the state and the time, and clears the log.
+    pub fn set_state(&mut self, q: &[f64], v: &[f64], t: f64) -> Result<()> {
+        self.model.check_q(q)?;
+        self.model.check_v("v", v)?;
+        crate::error::check_finite("t", &[t])?;
+        self.q.copy_from_slice(q);
+        self.model.normalize(&mut self.q);
+        self.v.copy_from_slice(v);
+        self.t = t;
+        self.t0 = t;
+        self.steps = 0;
+        self.log.clear();
+        Ok(())
+    }
+
+    /// Sets the plane of contact.
+    pub fn set_plane(&mut self, plane: Plane) {
+        self.plane = Some(plane);
+    }
+
+    /// Adds a contact point (a point of `frame`, frame coordinates); returns its index.
+    pub fn add_contact(&mut self, frame: &str, point: Vec3) -> Result<usize> {
+        let f = self.model.frame_id(frame)?;
+        if !point.iter().all(|x| x.is_finite()) {
+            return Err(Error::invalid("contact point", "must be finite"));
+        }
+        self.contacts.push(ContactPoint { frame: f, point });
+        self.contact_forces.push(Vec3::zeros());
+        self.log = Log::new(self.model.nq, self.model.nv, self.log.ntask, self.contacts.len());
+        Ok(self.contacts.len() - 1)
+    }
+
+    /// Contact forces at (q, v) into `self.contact_forces`, and the per-body
+    /// external forces into `self.fext`. Runs FK with velocity on `self.data`.
+    fn contact_forces_at(&mut self, q_is_stage: bool) -> Result<()> {
+        for f in self.fext.iter_mut() {
+            *f = Force::zero();
+        }
+        let Some(plane) = self.plane else {
+            self.contact_forces.iter_mut().for_each(|f| *f = Vec3::zeros());
+            return Ok(());
+        };
+        if self.contacts.is_empty() {
+            return Ok(());
+        }
+        let (q, v) = if q_is_stage { (&self.qs, &self.vs) } else { (&self.q, &self.v) };
+        kinematics::forward_kinematics_with_velocity(&self.model, &mut self.data, q, v)?;
+        for (c, cp) in self.contacts.iter().enumerate() {
+            let Some(body) = self.model.frames[cp.frame].body else {
+                self.contact_forces[c] = Vec3::zeros();
+                continue;
+            };
+            let x = kinematics::frame_pose(&self.model, &self.data, cp.frame)?;
+            let p = x.act_point(&cp.point);
+            let pdot = self.data.ov[body].point_velocity(&p);
+            let f = plane.force(&p, &pdot);
+            self.contact_forces[c] = f;
+            if f != Vec3::zeros() {
+                let bf = dynamics::body_force_from_world(&self.model, &self.data, body, &p, &f, &Vec3::zeros())?;
+                self.fext[body] += bf;
+            }
+        }
+        Ok(())
+    }
+
+    /// q̈ at the stage state (qs, vs) with Γ = self.tau, into `ka[k]`.
+    fn accel_stage(&mut self, k: usize) -> Result<()> {
+        self.contact_forces_at(true)?;
+        let fext = if self.plane.is_some() && !self.contacts.is_empty() { Some(self.fext.as_slice()) } else { None };
+        dynamics::aba(&self.model, &mut self.data, &self.qs, &self.vs, &self.tau, fext)?;
+        self.ka[k].copy_from_slice(self.data.dynamics.ddq.as_slice());
+        Ok(())
+    }
+
+    fn diverged(&self, message: String) -> Error {
+        Error::Diverged { time: self.t, step: self.steps, message }
+    }
+
+    /// One step of the closed loop (see the module doc).
+    pub fn step(&mut self, controller: &mut dyn Controller) -> Result<()> {
+        let nt = controller.task_dim();
+        if nt != self.log.ntask {
+            if !self.log.is_empty() {
+                return Err(Error::invalid(
+                    "controller",
+                    format!("its task dimension {nt} differs from the log's {} (call set_state to start a new log)", self.log.ntask),
+                ));
+            }
+            self.log = Log::new(self.model.nq, self.model.nv, nt, self.contacts.len());
+        }
+        if self.task_x.len() != nt {
+            self.task_x = vec![0.0; nt];
+            self.task_xd = vec![0.0; nt];
+        }
+        // 1. sense
+        self.contact_forces_at(false)?;
+        controller.sense_contacts(&self.contact_forces);
+        // 2. control
+        controller.torque(self.t, &self.q, &self.v, &mut self.tau)?;
+        if let Some((i, &x)) = self.tau.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(self.diverged(format!("the controller returned Γ[{i}] = {x}")));
+        }
+        for i in 0..self.floating_dofs {
+            self.tau[i] = 0.0;
+        }
+        if self.config.torque_limits {
+            for (i, tau) in self.tau.iter_mut().enumerate() {
+                let lim = self.model.effort_limit[i];
+                if lim.is_finite() {
+                    *tau = tau.clamp(-lim, lim);
+                }
+            }
+        }
+        controller.task_state(&mut self.task_x, &mut self.task_xd);
+        // 3. log
+        self.log.push(self.t, &self.q, &self.v, &self.tau, &self.task_x, &self.task_xd, &self.contact_forces);
+        // 4. integrate
+        let dt = self.config.dt;
+        match self.config.integrator {
+            Integrator::SemiImplicitEuler => {
+                self.qs.copy_from_slice(&self.q);
+                self.vs.copy_from_slice(&self.v);
+                self.accel_stage(0)?;
+                for i in 0..self.v.len() {
+                    self.v[i] += dt * self.ka[0][i];
+                }
+                self.model.integrate(&self.qs, &self.v, dt, &mut self.q)?;
+            }
+            Integrator::Rk4 => {
+                // stage 1
+                self.qs.copy_from_slice(&self.q);
+                self.vs.copy_from_slice(&self.v);
+                self.kv[0].copy_from_slice(&self.v);
+                self.accel_stage(0)?;
+                for (k, h) in [(1usize, 0.5 * dt), (2, 0.5 * dt), (3, dt)] {
+                    // stage k at q ⊕ h·kv[k−1], v + h·ka[k−1]
+                    self.model.integrate(&self.q, &self.kv[k - 1], h, &mut self.qs)?;
+                    for i in 0..self.v.len() {
+                        self.vs[i] = self.v[i] + h * self.ka[k - 1][i];
+                    }
+                    self.kv[k].copy_from_slice(&self.vs);
+                    self.accel_stage(k)?;
+                }
+                for i in 0..self.v.len() {
+                    self.sum[i] = (self.kv[0][i] + 2.0 * self.kv[1][i] + 2.0 * self.kv[2][i] + self.kv[3][i]) / 6.0;
+                }
+                self.qs.copy_from_slice(&self.q);
+                self.model.integrate(&self.qs, &self.sum, dt, &mut self.q)?;
+                for i in 0..self.v.len() {
+                    self.v[i] += dt * (self.ka[0][i] + 2.0 * self.ka[1][i] + 2.0 * self.ka[2][i] + self.ka[3][i]) / 6.0;
+                }
+            }
+        }
+        self.steps += 1;
+        self.t = self.t0 + self.steps as f64 * dt;
+        // 5. joint limits
+        if self.config.joint_limits {
+            for j in &self.model.joints {
+                if j.nq != 1 {
+                    continue;
+                }
+                let (iq, iv) = (j.idx_q, j.idx_v);
+                let (lo, hi) = (self.model.lower[iq], self.model.upper[iq]);
+                if self.q[iq] < lo {
+                    self.q[iq] = lo;
+                    self.v[iv] = self.v[iv].max(0.0);
+                } else if self.q[iq] > hi {
+                    self.q[iq] = hi;
+                    self.v[iv] = self.v[iv].min(0.0);
+                }
+            }
+        }
+        // 6. divergence
+        for (i, &x) in self.q.iter().enumerate() {
+            if !x.is_finite() || x.abs() > self.config.max_position {
+                return Err(self.diverged(format!("q[{i}] = {x:e} (bound {:e})", self.config.max_position)));
+            }
+        }
+        for (i, &x) in self.v.iter().enumerate() {
+            if !x.is_finite() || x.abs() > self.config.max_speed {
+                return Err(self.diverged(format!("v[{i}] = {x:e} (bound {:e})", self.config.max_speed)));
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs for `duration` seconds (a whole number of steps, rounded), the log
+    /// reserved beforehand. On divergence the error says when and where, and the
+    /// log holds every row up to it.
+    pub fn run(&mut self, controller: &mut dyn Controller, duration: f64) -> Result<()> {
+        if !(duration >= 0.0) || !duration.is_finite() {
+            return Err(Error::invalid("duration", format!("must be finite and non-negative, got {duration}")));
+        }
+        let n = (duration / self.config.dt).round() as usize;
+        let nt = controller.task_dim();
+        if self.log.is_empty() && self.log.ntask != nt {
+            self.log = Log::new(self.model.nq, self.model.nv, nt, self.contacts.len());
+        }
+        self.log.reserve(n);
+        for _ in 0..n {
+            self.step(controller)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,369 @@
+//! The operational-space controller: dynamic decoupling, a strict task
+//! hierarchy with a posture in the remaining nullspace, and unified
+//! motion/force control (Khatib 1987; Sentis & Khatib 2005).
+//!
+//! **One task** (the notes' "Nonlinear dynamic decoupling"): with the
+//! estimates Λ̂, μ̂, p̂ of the task,
+//! `F = Λ̂ F* + μ̂ + p̂`, `Γ = Jᵀ F`; with perfect estimates the task obeys
+//! `ẍ = F*` (decoupled unit masses), whatever the law that gives F*.
+//!
+//! **Redundancy**: `Γ = Jᵀ F + Nᵀ Γ₀` with N = I − J̄J; the posture torque
+//! `Γ₀ = Â q̈₀ + b̂ + ĝ`, q̈₀ = −k_p(q ⊖ q_d) − k_v q̇ (or tracking a joint
+//! trajectory), does not disturb the task since J A⁻¹ Nᵀ = 0.
+//!
+//! **Hierarchy**: tasks 1, 2, ... in decreasing priority. With N_{p(k)} the
+//! dynamically consistent nullspace of the tasks above k (N_{p(1)} = I), task k
+//! acts through J_{k|p} = J_k N_{p(k)} with Λ_{k|p} = (J_{k|p} A⁻¹ J_{k|p}ᵀ)⁻¹:
+//!
+//! ```text
+//! F_k = Λ_{k|p} (F*_k − J̇_k q̇ + J_k A⁻¹ (b + g − Γ_{<k}))     Γ_{<k+1} = Γ_{<k} + J_{k|p}ᵀ F_k
+//! N_{p(k+1)} = N_{p(k)} − J̄_{k|p} J_{k|p}
+//! ```
+//!
+//! which gives ẍ_k = F*_k for every task whose J_{k|p} keeps full rank, and
+//! leaves every higher task untouched (J_i A⁻¹ N_{p(k)}ᵀ = 0 for i < k). For the
+//! first task F_1 is exactly Λ F* + μ + p. A final posture enters as
+//! N_{p}ᵀ Γ₀ with the nullspace of all tasks. (Derivation: substitute Γ in
+//! ẍ_k = J_k A⁻¹ (Γ − b − g) + J̇_k q̇ and use A⁻¹ N_pᵀ = N_p A⁻¹, N_p² = N_p.)
+//!
+//! **Motion and force** (Khatib 1987, §V) on the first task, with the
+//! selection matrices Ω (motion directions) and Ω̃ = I − Ω (force directions):
+//! `F = F_motion + F_contact`, F_motion = Λ̂ Ω F*_motion + μ̂ + p̂,
+//! F_contact = Ω̃ (F_d + k_pf (F_d − F_s) + k_if ∫(F_d − F_s) dt) − Λ̂ Ω̃ k_vf ẋ, where
+//! F_s is the sensed force the robot applies on the environment and F_d its
+//! desired value. At rest against a stiff surface F_s → F_d.
+
+use super::task::FrameTask;
+use super::trajectory::Trajectory;
+use super::{check_gain, check_tau_out, Controller, Estimate, Needs};
+use crate::error::{check_vector, Error, Result};
+use crate::model::Model;
+use crate::opspace::dynamics::{self as osd, Regularized};
+use crate::spatial::Vec3;
+use nalgebra::{DMatrix, DVector};
+
+enum PostureTarget {
+    Fixed(Vec<f64>),
+    Trajectory(Box<dyn Trajectory>),
+}
+
+/// A joint-space posture task for the nullspace of the tasks.
+pub struct Posture {
+    target: PostureTarget,
+    kp: f64,
+    kv: f64,
+}
+
+impl Posture {
+    /// Holds the configuration `q_d` (nq).
+    pub fn new(q_d: &[f64], kp: f64, kv: f64) -> Result<Self> {
+        check_gain("posture kp", kp)?;
+        check_gain("posture kv", kv)?;
+        crate::error::check_finite("posture q_d", q_d)?;
+        Ok(Posture { target: PostureTarget::Fixed(q_d.to_vec()), kp, kv })
+    }
+    /// Tracks a joint trajectory (nq = nv robots).
+    pub fn tracking(trajectory: Box<dyn Trajectory>, kp: f64, kv: f64) -> Result<Self> {
+        check_gain("posture kp", kp)?;
+        check_gain("posture kv", kv)?;
+        Ok(Posture { target: PostureTarget::Trajectory(trajectory), kp, kv })
+    }
+}
+
+/// Force control on the first task's force directions.
+pub struct ForceControl {
+    omega_tilde: DMatrix<f64>,
+    omega: DMatrix<f64>,
+    f_d: DVector<f64>,
+    kpf: f64,
+    kif: f64,
+    kvf: f64,
+    /// Index of the simulator contact whose force is F_s.
+    pub contact: usize,
+    integral: DVector<f64>,
+    /// F_s in task coordinates (the force the robot applies on the environment).
+    pub sensed: DVector<f64>,
+    sensed_valid: bool,
+    t_prev: Option<f64>,
+    a: DVector<f64>,
+    c: DVector<f64>,
+}
+
+impl ForceControl {
+    /// `directions`: the force-controlled directions, vectors of the task's
+    /// coordinates (m entries each; orthonormalised here), spanning Ω̃;
+    /// `f_d`: the desired force the robot applies on the environment (task
+    /// coordinates; only its Ω̃ part acts); gains k_pf (dimensionless), k_if (1/s),
+    /// k_vf (1/s); `contact`: which simulator contact measures F_s.
+    pub fn new(m: usize, directions: &[Vec<f64>], f_d: &[f64], kpf: f64, kif: f64, kvf: f64, contact: usize) -> Result<Self> {
+        check_gain("kpf", kpf)?;
+        check_gain("kif", kif)?;
+        check_gain("kvf", kvf)?;
+        check_vector("f_d", f_d, m)?;
+        if directions.is_empty() || directions.len() > m {
+            return Err(Error::invalid("force directions", format!("need 1 to {m} directions, got {}", directions.len())));
+        }
+        let mut basis: Vec<DVector<f64>> = Vec::new();
+        for d in directions {
+            check_vector("force direction", d, m)?;
+            let mut u = DVector::from_column_slice(d);
+            for b in &basis {
+                let c = b.dot(&u);
+                u -= b * c;
+            }
+            let nrm = u.norm();
+            if nrm < 1e-9 {
+                return Err(Error::invalid("force directions", "directions must be linearly independent and non-zero"));
+            }
+            basis.push(u / nrm);
+        }
+        let mut omega_tilde = DMatrix::zeros(m, m);
+        for b in &basis {
+            omega_tilde += b * b.transpose();
+        }
+        let omega = DMatrix::identity(m, m) - &omega_tilde;
+        Ok(ForceControl {
+            omega_tilde,
+            omega,
+            f_d: DVector::from_column_slice(f_d),
+            kpf,
+            kif,
+            kvf,
+            contact,
+            integral: DVector::zeros(m),
+            sensed: DVector::zeros(m),
+            sensed_valid: false,
+            t_prev: None,
+            a: DVector::zeros(m),
+            c: DVector::zeros(m),
+        })
+    }
+    /// Ω̃, the projector on the force directions.
+    pub fn omega_tilde(&self) -> &DMatrix<f64> {
+        &self.omega_tilde
+    }
+}
+
+/// The operational-space controller (see the module doc).
+pub struct OpspaceController {
+    pub estimate: Estimate,
+    /// Tasks in decreasing priority.
+    pub tasks: Vec<FrameTask>,
+    posture: Option<Posture>,
+    force: Option<ForceControl>,
+    /// The singularity treatment's report per task at the last tick.
+    pub status: Vec<Regularized>,
+    /// Γ of the last tick.
+    pub gamma: DVector<f64>,
+    /// The nullspace projector of all tasks at the last tick.
+    pub nullspace: DMatrix<f64>,
+    w: DVector<f64>,
+    qdd0: DVector<f64>,
+    gamma0: DVector<f64>,
+    err_q: Vec<f64>,
+    qd: Vec<f64>,
+    vd: Vec<f64>,
+    ad: Vec<f64>,
+}
+
+impl OpspaceController {
+    pub fn new(estimate: Model) -> Self {
+        let n = estimate.nv;
+        let nq = estimate.nq;
+        OpspaceController {
+            estimate: Estimate::new(estimate),
+            tasks: Vec::new(),
+            posture: None,
+            force: None,
+            status: Vec::new(),
+            gamma: DVector::zeros(n),
+            nullspace: DMatrix::identity(n, n),
+            w: DVector::zeros(n),
+            qdd0: DVector::zeros(n),
+            gamma0: DVector::zeros(n),
+            err_q: vec![0.0; n],
+            qd: vec![0.0; nq],
+            vd: vec![0.0; n],
+            ad: vec![0.0; n],
+        }
+    }
+
+    /// Adds a task below those already given.
+    pub fn push_task(&mut self, task: FrameTask) -> Result<&mut Self> {
+        if task.j.ncols() != self.estimate.model.nv {
+            return Err(Error::shape("task Jacobian", format!("(m, {})", self.estimate.model.nv), format!("(m, {})", task.j.ncols())));
+        }
+        self.estimate.model.check_frame(task.frame)?;
+        self.tasks.push(task);
+        self.status.push(Regularized::default());
+        Ok(self)
+    }
+
+    pub fn with_task(mut self, task: FrameTask) -> Result<Self> {
+        self.push_task(task)?;
+        Ok(self)
+    }
+
+    pub fn with_posture(mut self, posture: Posture) -> Result<Self> {
+        let m = &self.estimate.model;
+        match &posture.target {
+            PostureTarget::Fixed(q) => m.check_q(q)?,
+            PostureTarget::Trajectory(t) => {
+                if m.nq != m.nv {
+                    return Err(Error::invalid("posture", "a posture trajectory needs nq = nv"));
+                }
+                if t.dim() != m.nv {
+                    return Err(Error::shape("posture trajectory", format!("dimension {}", m.nv), format!("dimension {}", t.dim())));
+                }
+            }
+        }
+        self.posture = Some(posture);
+        Ok(self)
+    }
+
+    /// Unified motion/force control on the first task (push it first).
+    pub fn with_force_control(mut self, force: ForceControl) -> Result<Self> {
+        let Some(t0) = self.tasks.first() else {
+            return Err(Error::invalid("force control", "add the motion/force task first"));
+        };
+        if force.f_d.len() != t0.m {
+            return Err(Error::shape("force control", format!("task dimension {}", t0.m), format!("{}", force.f_d.len())));
+        }
+        self.force = Some(force);
+        Ok(self)
+    }
+
+    pub fn force_control(&self) -> Option<&ForceControl> {
+        self.force.as_ref()
+    }
+}
+
+impl Controller for OpspaceController {
+    fn torque(&mut self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]) -> Result<()> {
+        let OpspaceController { estimate, tasks, posture, force, status, gamma, nullspace, w, qdd0, gamma0, err_q, qd, vd, ad } = self;
+        check_tau_out(&estimate.model, out)?;
+        estimate.update(q, v, Needs { kinematics: true, mass_matrix: true, bias: true })?;
+        let n = estimate.model.nv;
+        for task in tasks.iter_mut() {
+            task.update(&estimate.model, &estimate.data, t, v)?;
+        }
+        let factor = estimate.factor();
+        gamma.fill(0.0);
+        nullspace.fill_with_identity();
+        for (k, task) in tasks.iter_mut().enumerate() {
+            let m = task.m;
+            if k == 0 {
+                // F = Λ (Ω F*) + μ + p (+ F_contact)
+                status[0] = osd::task_dynamics(
+                    &factor,
+                    &task.j,
+                    task.jdot_v.as_slice(),
+                    estimate.b.as_slice(),
+                    estimate.g.as_slice(),
+                    task.regularization,
+                    &mut task.dynamics,
+                )?;
+                let td = &task.dynamics;
+                match force.as_mut() {
+                    None => {
+                        task.force.copy_from(&td.mu);
+                        task.force += &td.p;
+                        task.force.gemv(1.0, &td.lambda, &task.fstar, 1.0);
+                    }
+                    Some(fc) => {
+                        if !fc.sensed_valid {
+                            return Err(Error::invalid(
+                                "force control",
+                                format!("no contact force sensed for contact {} (is the contact defined in the simulator?)", fc.contact),
+                            ));
+                        }
+                        let dt = fc.t_prev.map_or(0.0, |tp| (t - tp).max(0.0));
+                        fc.t_prev = Some(t);
+                        // integral of the force error, on the force directions
+                        for r in 0..m {
+                            fc.integral[r] += (fc.f_d[r] - fc.sensed[r]) * dt;
+                        }
+                        // a = Ω F* − k_vf Ω̃ ẋ ;  c = F_d + k_pf (F_d − F_s) + k_if ∫
+                        fc.a.gemv(1.0, &fc.omega, &task.fstar, 0.0);
+                        fc.a.gemv(-fc.kvf, &fc.omega_tilde, &task.xdot, 1.0);
+                        for r in 0..m {
+                            fc.c[r] = fc.f_d[r] + fc.kpf * (fc.f_d[r] - fc.sensed[r]) + fc.kif * fc.integral[r];
+                        }
+                        task.force.copy_from(&td.mu);
+                        task.force += &td.p;
+                        task.force.gemv(1.0, &td.lambda, &fc.a, 1.0);
+                        task.force.gemv(1.0, &fc.omega_tilde, &fc.c, 1.0);
+                    }
+                }
+                gamma.gemv_tr(1.0, &task.j, &task.force, 1.0);
+                nullspace.copy_from(&td.nullspace);
+            } else {
+                // J_{k|p} = J_k N_p
+                task.j_prec.gemm(1.0, &task.j, nullspace, 0.0);
+                osd::lambda_inverse(&factor, &task.j_prec, &mut task.dynamics)?;
+                status[k] = osd::invert_lambda(task.regularization, &mut task.dynamics)?;
+                osd::dynamically_consistent_inverse(&factor, &task.j_prec, &mut task.dynamics)?;
+                // w = A⁻¹ (b + g − Γ_{<k})
+                w.copy_from(&estimate.bg);
+                *w -= &*gamma;
+                factor.solve(w.as_mut_slice());
+                // rhs = F* − J̇q̇ + J_k w
+                task.rhs.copy_from(&task.fstar);
+                task.rhs -= &task.jdot_v;
+                task.rhs.gemv(1.0, &task.j, w, 1.0);
+                task.force.gemv(1.0, &task.dynamics.lambda, &task.rhs, 0.0);
+                gamma.gemv_tr(1.0, &task.j_prec, &task.force, 1.0);
+                nullspace.gemm(-1.0, &task.dynamics.jbar, &task.j_prec, 1.0);
+            }
+        }
+        if let Some(p) = posture.as_mut() {
+            match &p.target {
+                PostureTarget::Fixed(q_d) => {
+                    estimate.model.difference(q_d, q, err_q)?;
+                    for i in 0..n {
+                        qdd0[i] = -p.kp * err_q[i] - p.kv * v[i];
+                    }
+                }
+                PostureTarget::Trajectory(traj) => {
+                    traj.sample(t, qd, vd, ad);
+                    for i in 0..n {
+                        qdd0[i] = ad[i] - p.kv * (v[i] - vd[i]) - p.kp * (q[i] - qd[i]);
+                    }
+                }
+            }
+            // Γ₀ = Â q̈₀ + b̂ + ĝ, through N_pᵀ
+            gamma0.copy_from(&estimate.bg);
+            gamma0.gemv(1.0, &estimate.data.dynamics.mass_matrix, qdd0, 1.0);
+            gamma.gemv_tr(1.0, nullspace, gamma0, 1.0);
+        } else if tasks.is_empty() {
+            gamma.copy_from(&estimate.g);
+        }
+        out.copy_from_slice(gamma.as_slice());
+        Ok(())
+    }
+
+    fn task_dim(&self) -> usize {
+        self.tasks.iter().map(|t| t.m).sum()
+    }
+
+    fn task_state(&self, x: &mut [f64], x_d: &mut [f64]) {
+        let mut o = 0;
+        for t in &self.tasks {
+            x[o..o + t.m].copy_from_slice(t.x_log.as_slice());
+            x_d[o..o + t.m].copy_from_slice(t.xd_log.as_slice());
+            o += t.m;
+        }
+    }
+
+    fn sense_contacts(&mut self, forces: &[Vec3]) {
+        if let (Some(fc), Some(t0)) = (self.force.as_mut(), self.tasks.first()) {
+            match forces.get(fc.contact) {
+                Some(f) => {
+                    t0.sensed_task_force(f, &mut fc.sensed);
+                    fc.sensed_valid = true;
+                }
+                None => fc.sensed_valid = false,
+            }
+        }
+    }
+}
