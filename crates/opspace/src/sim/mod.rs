@@ -9,18 +9,22 @@
 //!    floating base's (unactuated) dofs; held constant over the step;
 //! 3. the row (t, q, q̇, Γ, x, x_d, contact forces) is logged;
 //! 4. the state is advanced by [`Integrator::SemiImplicitEuler`]
-//!    (q̇ ← q̇ + dt q̈(q, q̇), q ← q ⊕ dt q̇) or [`Integrator::Rk4`] (classical
-//!    Runge–Kutta on (q, q̇), the configuration moved with
-//!    [`Model::integrate`]; the contact force is re-evaluated at every stage);
+//!    (q̇ ← q̇ + dt q̈(q, q̇), q ← q ⊕ dt q̇ with [`Model::integrate`]) or
+//!    [`Integrator::Rk4`] (classical Runge–Kutta on (q, q̇); the contact force
+//!    is re-evaluated at every stage);
 //! 5. joint limits (if on): a coordinate past its limit is put back on it and
 //!    its velocity into the limit is removed (an inelastic stop);
 //! 6. divergence: a NaN or infinite entry, |q̇ᵢ| above `max_speed` or |qᵢ| above
 //!    `max_position` stops the run with [`Error::Diverged`] (time, step, which
 //!    quantity); the log keeps every row up to that step.
 //!
-//! With a floating base, RK4 adds velocities of different stages in the
-//! tangent space at q, which is exact for the other joints and second order
-//! for the base's rotation.
+//! RK4 of a fixed-base robot moves the configuration with
+//! [`Model::integrate`] (q ⊕ h q̇ = q + h q̇). With a floating base, adding the
+//! stage velocities of different tangent spaces in one `integrate` would
+//! lose the order (the base's body-axes velocities at different stages are not
+//! in the same axes), so RK4 integrates the embedded coordinates instead:
+//! q̇ = G(q) v with ṗ = R(λ) v_lin, λ̇ = ½ λ ⊗ (0, ω), the quaternion normalised
+//! after the step. Both are fourth order.
 
 pub mod contact;
 pub mod log;
@@ -35,6 +39,30 @@ use crate::error::{Error, Result};
 use crate::kinematics;
 use crate::model::{JointKind, Model};
 use crate::spatial::{Force, Vec3};
+
+/// q̇ = G(q) v in the embedded coordinates: v for 1-dof joints; for a floating
+/// base ṗ = R(λ) v_lin and λ̇ = ½ λ ⊗ (0, ω) (body-axes ω, scalar-first λ).
+pub fn configuration_rate(model: &Model, q: &[f64], v: &[f64], out: &mut [f64]) {
+    for j in &model.joints {
+        let (iq, iv) = (j.idx_q, j.idx_v);
+        match j.kind {
+            JointKind::Floating => {
+                let (w, x, y, z) = (q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]);
+                let r = crate::spatial::quat_to_rot(w, x, y, z);
+                let p = r * Vec3::new(v[iv], v[iv + 1], v[iv + 2]);
+                out[iq..iq + 3].copy_from_slice(p.as_slice());
+                let (a, b, c) = (v[iv + 3], v[iv + 4], v[iv + 5]);
+                // ½ λ ⊗ (0, ω)
+                out[iq + 3] = 0.5 * (-x * a - y * b - z * c);
+                out[iq + 4] = 0.5 * (w * a + y * c - z * b);
+                out[iq + 5] = 0.5 * (w * b + z * a - x * c);
+                out[iq + 6] = 0.5 * (w * c + x * b - y * a);
+            }
+            JointKind::Fixed => {}
+            _ => out[iq] = v[iv],
+        }
+    }
+}
 
 /// The integration scheme.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -112,6 +140,7 @@ pub struct Simulator {
     vs: Vec<f64>,
     kv: [Vec<f64>; 4],
     ka: [Vec<f64>; 4],
+    kq: [Vec<f64>; 4],
     sum: Vec<f64>,
     floating_dofs: usize,
 }
@@ -146,6 +175,7 @@ impl Simulator {
             vs: vec![0.0; nv],
             kv: [mk(), mk(), mk(), mk()],
             ka: [mk(), mk(), mk(), mk()],
+            kq: [vec![0.0; nq], vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]],
             sum: vec![0.0; nv],
             floating_dofs,
             model,
@@ -280,7 +310,7 @@ impl Simulator {
                 }
                 self.model.integrate(&self.qs, &self.v, dt, &mut self.q)?;
             }
-            Integrator::Rk4 => {
+            Integrator::Rk4 if self.floating_dofs == 0 => {
                 // stage 1
                 self.qs.copy_from_slice(&self.q);
                 self.vs.copy_from_slice(&self.v);
@@ -300,6 +330,30 @@ impl Simulator {
                 }
                 self.qs.copy_from_slice(&self.q);
                 self.model.integrate(&self.qs, &self.sum, dt, &mut self.q)?;
+                for i in 0..self.v.len() {
+                    self.v[i] += dt * (self.ka[0][i] + 2.0 * self.ka[1][i] + 2.0 * self.ka[2][i] + self.ka[3][i]) / 6.0;
+                }
+            }
+            Integrator::Rk4 => {
+                // embedded coordinates: kq[k] = G(q_k) v_k (nq)
+                self.qs.copy_from_slice(&self.q);
+                self.vs.copy_from_slice(&self.v);
+                configuration_rate(&self.model, &self.qs, &self.vs, &mut self.kq[0]);
+                self.accel_stage(0)?;
+                for (k, h) in [(1usize, 0.5 * dt), (2, 0.5 * dt), (3, dt)] {
+                    for i in 0..self.q.len() {
+                        self.qs[i] = self.q[i] + h * self.kq[k - 1][i];
+                    }
+                    for i in 0..self.v.len() {
+                        self.vs[i] = self.v[i] + h * self.ka[k - 1][i];
+                    }
+                    configuration_rate(&self.model, &self.qs, &self.vs, &mut self.kq[k]);
+                    self.accel_stage(k)?;
+                }
+                for i in 0..self.q.len() {
+                    self.q[i] += dt * (self.kq[0][i] + 2.0 * self.kq[1][i] + 2.0 * self.kq[2][i] + self.kq[3][i]) / 6.0;
+                }
+                self.model.normalize(&mut self.q);
                 for i in 0..self.v.len() {
                     self.v[i] += dt * (self.ka[0][i] + 2.0 * self.ka[1][i] + 2.0 * self.ka[2][i] + self.ka[3][i]) / 6.0;
                 }
