@@ -299,7 +299,7 @@ impl Controller for OpspaceController {
                 nullspace.copy_from(&td.nullspace);
             } else {
                 // J_{k|p} = J_k N_p
-                task.j_prec.gemm(1.0, &task.j, nullspace, 0.0);
+                osd::gemm_small(&mut task.j_prec, 1.0, &task.j, nullspace, 0.0);
                 osd::lambda_inverse(&factor, &task.j_prec, &mut task.dynamics)?;
                 status[k] = osd::invert_lambda(task.regularization, &mut task.dynamics)?;
                 osd::dynamically_consistent_inverse(&factor, &task.j_prec, &mut task.dynamics)?;
@@ -313,7 +313,7 @@ impl Controller for OpspaceController {
                 task.rhs.gemv(1.0, &task.j, w, 1.0);
                 task.force.gemv(1.0, &task.dynamics.lambda, &task.rhs, 0.0);
                 gamma.gemv_tr(1.0, &task.j_prec, &task.force, 1.0);
-                nullspace.gemm(-1.0, &task.dynamics.jbar, &task.j_prec, 1.0);
+                osd::gemm_small(nullspace, -1.0, &task.dynamics.jbar, &task.j_prec, 1.0);
             }
         }
         if let Some(p) = posture.as_mut() {

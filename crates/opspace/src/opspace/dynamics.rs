@@ -183,6 +183,39 @@ impl Ltdl {
     }
 }
 
+/// `c ← α a b + β c` for small dense matrices, with plain loops: nalgebra's
+/// `gemm` hands dynamic matrices above 5 × 5 to `matrixmultiply`, which
+/// allocates packing buffers (and is slower at these sizes).
+pub fn gemm_small<S1: Storage<f64, Dyn, Dyn>, S2: Storage<f64, Dyn, Dyn>>(
+    c: &mut DMatrix<f64>,
+    alpha: f64,
+    a: &Matrix<f64, Dyn, Dyn, S1>,
+    b: &Matrix<f64, Dyn, Dyn, S2>,
+    beta: f64,
+) {
+    let (m, n, k) = (c.nrows(), c.ncols(), a.ncols());
+    assert!(a.nrows() == m && b.nrows() == k && b.ncols() == n, "gemm_small: dimensions mismatch");
+    let cs = c.as_mut_slice();
+    for j in 0..n {
+        let col = &mut cs[j * m..(j + 1) * m];
+        if beta == 0.0 {
+            col.fill(0.0);
+        } else if beta != 1.0 {
+            col.iter_mut().for_each(|x| *x *= beta);
+        }
+        for l in 0..k {
+            let blj = alpha * b[(l, j)];
+            if blj == 0.0 {
+                continue;
+            }
+            let acol = a.column(l);
+            for i in 0..m {
+                col[i] += acol[i] * blj;
+            }
+        }
+    }
+}
+
 /// The treatment of a (near-)singular Λ⁻¹.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Regularization {
@@ -576,7 +609,7 @@ pub fn dynamically_consistent_inverse<S: Storage<f64, Dyn, Dyn>>(
     }
     // N = I − J̄ J
     out.nullspace.fill_with_identity();
-    out.nullspace.gemm(-1.0, &out.jbar, j, 1.0);
+    gemm_small(&mut out.nullspace, -1.0, &out.jbar, j, 1.0);
     Ok(())
 }
 
