@@ -63,7 +63,6 @@ fn full_controller(model: &opspace::Model, q0: &[f64]) -> OpspaceController {
         .unwrap()
 }
 
-#[test]
 fn control_ticks_allocate_nothing() {
     let model = arm7(51);
     let q = model.random_configuration(1);
@@ -95,7 +94,6 @@ fn control_ticks_allocate_nothing() {
     assert_eq!(count(|| c.torque(0.3, &q, &v, &mut tau).unwrap()), 0, "computed torque");
 }
 
-#[test]
 fn operational_space_dynamics_allocates_nothing() {
     let model = arm7(52);
     let mut d = Data::new(&model);
@@ -117,7 +115,6 @@ fn operational_space_dynamics_allocates_nothing() {
     assert_eq!(n, 0);
 }
 
-#[test]
 fn simulator_steps_allocate_nothing() {
     for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler] {
         let model = arm7(53);
@@ -138,4 +135,12 @@ fn simulator_steps_allocate_nothing() {
         sim.log.reserve(100);
         assert_eq!(count(|| sim.step(&mut pd).unwrap()), 0, "floating {integrator:?}");
     }
+}
+
+/// One test function: the counter is global, and the test harness runs tests on parallel threads.
+#[test]
+fn control_opspace_and_sim_allocate_nothing_after_setup() {
+    operational_space_dynamics_allocates_nothing();
+    control_ticks_allocate_nothing();
+    simulator_steps_allocate_nothing();
 }

@@ -292,7 +292,6 @@ pub struct TaskDynamics {
     chol: DMatrix<f64>,
     eig_v: DMatrix<f64>,
     eig_w: DVector<f64>,
-    z: DMatrix<f64>,
 }
 
 impl TaskDynamics {
@@ -311,7 +310,6 @@ impl TaskDynamics {
             chol: DMatrix::zeros(m, m),
             eig_v: DMatrix::zeros(m, m),
             eig_w: DVector::zeros(m),
-            z: DMatrix::zeros(n, m),
         }
     }
 
@@ -338,12 +336,11 @@ fn check_task<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, j: &Matrix<f64, Dyn, 
             format!("({}, {}) (TaskDynamics::new/resize)", out.m, out.n),
         ));
     }
-    for c in 0..n {
-        for r in 0..j.nrows() {
-            let x = j[(r, c)];
-            if !x.is_finite() {
-                return Err(Error::NonFinite { what: "task Jacobian".into(), index: r + j.nrows() * c, value: x });
-            }
+    // (x · 0 is 0 for finite x, NaN otherwise: one pass without branches)
+    let s: f64 = j.iter().map(|x| x * 0.0).sum();
+    if s != 0.0 {
+        if let Some((index, &value)) = j.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(Error::NonFinite { what: "task Jacobian".into(), index, value });
         }
     }
     Ok(())
@@ -358,55 +355,70 @@ pub fn lambda_inverse<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, j: &Matrix<f6
     check_task(factor, j, out)?;
     let (m, n) = (out.m, out.n);
     let (l, p) = (factor.ltdl, factor.dof_parent);
-    let y = &mut out.y;
-    for c in 0..n {
-        for r in 0..m {
-            y[(r, c)] = j[(r, c)];
-        }
-    }
+    out.y.copy_from(j);
     // Y L = J, columns from the leaves up; a zero column (a dof that, with its
-    // subtree, does not move the task) costs one scan.
-    let li = &mut out.lambda_inv;
-    li.fill(0.0);
-    let ys = y.as_mut_slice();
-    let ls = li.as_mut_slice();
+    // subtree, does not move the task) costs one scan. Λ⁻¹ = Σ_k y_k y_kᵀ / D_k.
+    let ys = out.y.as_mut_slice();
+    let ls = out.lambda_inv.as_mut_slice();
+    ls.fill(0.0);
     for k in (0..n).rev() {
         let col = k * m;
-        if ys[col..col + m].iter().all(|&v| v == 0.0) {
+        let (lo, hi) = ys.split_at_mut(col);
+        let yk = &hi[..m];
+        if yk.iter().all(|&v| v == 0.0) {
             continue;
         }
         let mut i = p[k];
-        {
-            let (lo, hi) = ys.split_at_mut(col);
-            let yk = &hi[..m];
-            while i != NONE {
-                let lki = l[(k, i)];
-                let yi = &mut lo[i * m..i * m + m];
-                for r in 0..m {
-                    yi[r] -= lki * yk[r];
-                }
-                i = p[i];
+        while i != NONE {
+            let lki = l[(k, i)];
+            for (a, b) in lo[i * m..i * m + m].iter_mut().zip(yk) {
+                *a -= lki * b;
             }
+            i = p[i];
         }
-        // Λ⁻¹ += y_k y_kᵀ / D_k (upper triangle)
         let dinv = 1.0 / l[(k, k)];
-        let yk = &ys[col..col + m];
-        for b in 0..m {
-            let ykb = yk[b] * dinv;
-            if ykb == 0.0 {
-                continue;
+        for (lcol, &ykb) in ls.chunks_exact_mut(m).zip(yk) {
+            let w = ykb * dinv;
+            for (x, ya) in lcol.iter_mut().zip(yk) {
+                *x += ya * w;
             }
-            for a in 0..=b {
-                ls[a + b * m] += yk[a] * ykb;
-            }
-        }
-    }
-    for b in 0..m {
-        for a in 0..b {
-            li[(b, a)] = li[(a, b)];
         }
     }
     Ok(())
+}
+
+/// `out = a⁻¹` for a symmetric positive definite `a` (m × m) via Cholesky, no
+/// allocation; m ≤ 6 goes through nalgebra's fixed-size Cholesky of a padded 6 × 6
+/// (diag(a, I) has the inverse diag(a⁻¹, I)). Returns false if `a` is not
+/// numerically positive definite. `scratch` is m × m.
+fn spd_inverse(a: &DMatrix<f64>, scratch: &mut DMatrix<f64>, out: &mut DMatrix<f64>) -> bool {
+    let m = a.nrows();
+    if m <= 6 {
+        let mut p = nalgebra::Matrix6::<f64>::identity();
+        for c in 0..m {
+            for r in 0..m {
+                p[(r, c)] = a[(r, c)];
+            }
+        }
+        let Some(ch) = nalgebra::Cholesky::new(p) else { return false };
+        let l = ch.l_dirty();
+        if !(0..m).all(|i| l[(i, i)] > 0.0 && l[(i, i)].is_finite()) {
+            return false;
+        }
+        let inv = ch.inverse();
+        for c in 0..m {
+            for r in 0..m {
+                out[(r, c)] = inv[(r, c)];
+            }
+        }
+        return true;
+    }
+    scratch.copy_from(a);
+    if !cholesky_in_place(scratch) {
+        return false;
+    }
+    cholesky_inverse(scratch, out);
+    true
 }
 
 /// In-place Cholesky `a = C Cᵀ` (lower triangle of `a` becomes C; the upper
@@ -534,13 +546,11 @@ pub fn invert_lambda(reg: Regularization, out: &mut TaskDynamics) -> Result<Regu
     out.status = Regularized::default();
     match reg {
         Regularization::None => {
-            out.chol.copy_from(&out.lambda_inv);
-            if !cholesky_in_place(&mut out.chol) {
+            if !spd_inverse(&out.lambda_inv, &mut out.chol, &mut out.lambda) {
                 return Err(Error::Singular(
                     "the task's Λ⁻¹ = J A⁻¹ Jᵀ is not positive definite (J loses rank); use a Damped or Truncated regularization".into(),
                 ));
             }
-            cholesky_inverse(&mut out.chol, &mut out.lambda);
         }
         Regularization::Damped { threshold, k } => {
             // λ_min(Λ⁻¹) > threshold iff Λ⁻¹ − threshold·I is positive definite.
@@ -549,17 +559,22 @@ pub fn invert_lambda(reg: Regularization, out: &mut TaskDynamics) -> Result<Regu
                 out.chol[(i, i)] -= threshold;
             }
             let well = cholesky_in_place(&mut out.chol);
-            out.chol.copy_from(&out.lambda_inv);
             if !well {
+                // Λ = (Λ⁻¹ + k I)⁻¹, written in place of Λ⁻¹ then restored
                 for i in 0..m {
-                    out.chol[(i, i)] += k;
+                    out.lambda_inv[(i, i)] += k;
                 }
                 out.status.applied = true;
             }
-            if !cholesky_in_place(&mut out.chol) {
+            let ok = spd_inverse(&out.lambda_inv, &mut out.chol, &mut out.lambda);
+            if !well {
+                for i in 0..m {
+                    out.lambda_inv[(i, i)] -= k;
+                }
+            }
+            if !ok {
                 return Err(Error::Singular("Λ⁻¹ + k I is not positive definite: Λ⁻¹ is not a valid inverse inertia".into()));
             }
-            cholesky_inverse(&mut out.chol, &mut out.lambda);
         }
         Regularization::Truncated { threshold } => {
             out.chol.copy_from(&out.lambda_inv);
@@ -596,14 +611,15 @@ pub fn dynamically_consistent_inverse<S: Storage<f64, Dyn, Dyn>>(
 ) -> Result<()> {
     check_task(factor, j, out)?;
     let (m, n) = (out.m, out.n);
-    // Z = Yᵀ Λ (n × m)
-    out.z.gemm_tr(1.0, &out.y, &out.lambda, 0.0);
-    // J̄ = L⁻¹ D⁻¹ Z, column by column
-    out.jbar.copy_from(&out.z);
-    for c in 0..m {
-        let col = &mut out.jbar.as_mut_slice()[c * n..(c + 1) * n];
-        for (k, v) in col.iter_mut().enumerate() {
-            *v /= factor.ltdl[(k, k)];
+    // J̄ = L⁻¹ D⁻¹ (Yᵀ Λ), column by column: J̄[k][c] = (y_k · λ_c) / D_k, then L⁻¹
+    let ys = out.y.as_slice();
+    let lam = out.lambda.as_slice();
+    let jb = out.jbar.as_mut_slice();
+    for (c, lc) in lam.chunks_exact(m).enumerate() {
+        let col = &mut jb[c * n..(c + 1) * n];
+        for (k, (v, yk)) in col.iter_mut().zip(ys.chunks_exact(m)).enumerate() {
+            let d: f64 = yk.iter().zip(lc).map(|(a, b)| a * b).sum();
+            *v = d / factor.ltdl[(k, k)];
         }
         factor.solve_l(col);
     }
