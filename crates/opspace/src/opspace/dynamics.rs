@@ -354,8 +354,13 @@ fn check_task<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, j: &Matrix<f64, Dyn, 
 pub fn lambda_inverse<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, j: &Matrix<f64, Dyn, Dyn, S>, out: &mut TaskDynamics) -> Result<()> {
     check_task(factor, j, out)?;
     let (m, n) = (out.m, out.n);
-    let (l, p) = (factor.ltdl, factor.dof_parent);
     out.y.copy_from(j);
+    match m {
+        6 => return Ok(lambda_inverse_fixed::<6>(factor, out)),
+        3 => return Ok(lambda_inverse_fixed::<3>(factor, out)),
+        _ => {}
+    }
+    let (l, p) = (factor.ltdl, factor.dof_parent);
     // Y L = J, columns from the leaves up; a zero column (a dof that, with its
     // subtree, does not move the task) costs one scan. Λ⁻¹ = Σ_k y_k y_kᵀ / D_k.
     let ys = out.y.as_mut_slice();
@@ -385,6 +390,35 @@ pub fn lambda_inverse<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, j: &Matrix<f6
         }
     }
     Ok(())
+}
+
+/// [`lambda_inverse`] for a task dimension known at compile time (6-D and 3-D
+/// tasks): the same recursion on fixed-size columns, which the compiler unrolls.
+/// Reads `out.y` (= J); writes `out.y` (= J L⁻¹) and `out.lambda_inv`.
+fn lambda_inverse_fixed<const M: usize>(factor: &AFactor, out: &mut TaskDynamics) {
+    type V<const M: usize> = nalgebra::SVector<f64, M>;
+    let n = out.n;
+    let (l, p) = (factor.ltdl.as_slice(), factor.dof_parent);
+    let ys = out.y.as_mut_slice();
+    let mut acc = nalgebra::SMatrix::<f64, M, M>::zeros();
+    for k in (0..n).rev() {
+        let yk = V::<M>::from_column_slice(&ys[k * M..k * M + M]);
+        if yk.iter().all(|&v| v == 0.0) {
+            continue;
+        }
+        let mut i = p[k];
+        while i != NONE {
+            let lki = l[k + i * n];
+            let yi = &mut ys[i * M..i * M + M];
+            let mut v = V::<M>::from_column_slice(yi);
+            v.axpy(-lki, &yk, 1.0);
+            yi.copy_from_slice(v.as_slice());
+            i = p[i];
+        }
+        let dinv = 1.0 / l[k + k * n];
+        acc.ger(dinv, &yk, &yk, 1.0);
+    }
+    out.lambda_inv.as_mut_slice().copy_from_slice(acc.as_slice());
 }
 
 /// `out = a⁻¹` for a symmetric positive definite `a` (m × m) via Cholesky, no
