@@ -75,8 +75,8 @@ fn planar_2r_decoupled_error_follows_the_second_order_law() {
 }
 
 #[test]
-fn seven_dof_decoupled_error_follows_the_second_order_law() {
-    let model = arm7(7);
+fn panda_decoupled_error_follows_the_second_order_law() {
+    let model = models::load("panda").unwrap();
     let q0 = [0.2, -0.4, 0.1, -2.0, 0.2, 1.8, 0.5];
     let x0 = ee_position(&model, &q0, "ee");
     let goal = x0 + Vec3::new(0.08, -0.05, 0.06);
@@ -97,7 +97,7 @@ fn seven_dof_decoupled_error_follows_the_second_order_law() {
     };
     let (gap1, e0) = decoupled_error_gap(&model, &q0, mk(), goal, kp, kv, 1e-3, true);
     let (gap2, _) = decoupled_error_gap(&model, &q0, mk(), goal, kp, kv, 5e-4, true);
-    eprintln!("7-dof: gap {gap1:.3e} (dt 1 ms), {gap2:.3e} (dt 0.5 ms), |ε0| {e0}");
+    eprintln!("panda: gap {gap1:.3e} (dt 1 ms), {gap2:.3e} (dt 0.5 ms), |ε0| {e0}");
     assert!(gap1 < 5e-3 * e0, "gap {gap1:e} for |ε0| {e0}");
     assert!(gap2 < 0.6 * gap1 && gap2 > 0.3 * gap1, "dt halved: {gap1:e} -> {gap2:e}");
 }

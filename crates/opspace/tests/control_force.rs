@@ -2,9 +2,7 @@
 //! force converges to the desired value while the motion along the plane
 //! tracks its trajectory.
 
-mod control_common;
 
-use control_common::*;
 use opspace::control::trajectory::Quintic;
 use opspace::control::{ForceControl, FrameTask, Law, OpspaceController, Posture};
 use opspace::sim::{Plane, SimConfig, Simulator};
@@ -12,7 +10,7 @@ use opspace::spatial::Vec3;
 use opspace::{kinematics, Data};
 
 fn run_contact(friction: f64) -> (f64, f64, f64) {
-    let model = arm7(31);
+    let model = opspace::io::models::load("panda").unwrap();
     let q0 = [0.0, 0.3, 0.0, -2.0, 0.0, 2.3, 0.8];
     let mut d = Data::new(&model);
     kinematics::forward_kinematics(&model, &mut d, &q0).unwrap();

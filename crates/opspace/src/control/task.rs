@@ -252,8 +252,8 @@ impl FrameTask {
         if let Some(kind) = self.angular {
             let (rd, wd, ad) = self.orientation_target.sample(t);
             let e = orientation_error(kind, &x.rot, &rd);
-            let rv = nalgebra::Rotation3::from_matrix_unchecked(x.rot).scaled_axis();
-            let rvd = nalgebra::Rotation3::from_matrix_unchecked(rd).scaled_axis();
+            let rv = crate::opspace::rotation::log_so3(&x.rot);
+            let rvd = crate::opspace::rotation::log_so3(&rd);
             for k in 0..3 {
                 self.error[nl + k] = e[k];
                 self.xd_dot[nl + k] = wd[k];
