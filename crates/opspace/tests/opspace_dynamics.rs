@@ -259,3 +259,38 @@ fn bad_inputs_give_specific_errors() {
     notpd[(6, 6)] = -1.0;
     assert!(matches!(f.factorize(&notpd), Err(Error::Singular(_))));
 }
+
+#[test]
+fn model_task_dynamics_uses_the_models_own_a_b_g() {
+    // against the dense reference with A from the explicit form, b and g from RNEA
+    let model = models::load("panda").unwrap();
+    let mut data = opspace::Data::new(&model);
+    let mut rng = Rng::new(77);
+    for s in 0..5 {
+        let q = model.random_configuration(s);
+        let v: Vec<f64> = (0..7).map(|_| rng.normal()).collect();
+        let ee = model.frame_id("ee").unwrap();
+        osd::model_task_dynamics(&model, &mut data, &q, &v, osd::TaskSpec::Frame(ee), Regularization::None).unwrap();
+        let a = mass_matrix_explicit(&model, &q);
+        let j = jacobian(&model, &q, "ee");
+        let mut d2 = opspace::Data::new(&model);
+        opspace::kinematics::forward_kinematics_with_velocity(&model, &mut d2, &q, &v).unwrap();
+        let h = opspace::kinematics::frame_jacobian_dot_times_v(&model, &d2, ee, &opspace::spatial::Vec3::zeros(), opspace::kinematics::Expressed::World).unwrap();
+        let h = DVector::from_column_slice(h.as_slice());
+        opspace::dynamics::gravity(&model, &mut d2, &q).unwrap();
+        let g = d2.dynamics.g.clone();
+        opspace::dynamics::coriolis_centrifugal(&model, &mut d2, &q, &v).unwrap();
+        let b = d2.dynamics.b.clone();
+        let r = reference(&a, &j, &h, &b, &g);
+        let t = &data.opspace.task;
+        assert!(rel_err(&t.lambda, &r.lambda) < 1e-9);
+        assert!((&t.mu - &r.mu).abs().max() < 1e-9 * r.lambda.abs().max().max(1.0) * (1.0 + r.mu.abs().max()));
+        assert!((&t.p - &r.p).abs().max() < 1e-9 * (1.0 + r.p.abs().max()));
+        // the Jacobian form gives the same with the same J and J̇q̇
+        let jd = j.rows(0, 3).into_owned();
+        osd::model_task_dynamics(&model, &mut data, &q, &v, osd::TaskSpec::Jacobian { j: &jd, jdot_v: &h.as_slice()[..3] }, Regularization::None).unwrap();
+        assert_eq!(data.opspace.task.m, 3);
+        let r3 = reference(&a, &jd, &DVector::from_column_slice(&h.as_slice()[..3]), &b, &g);
+        assert!(rel_err(&data.opspace.task.lambda, &r3.lambda) < 1e-9);
+    }
+}
