@@ -26,5 +26,6 @@ class Robot(_core.Robot):
 
 
 from . import models  # noqa: E402
+from . import control, sim, trajectory  # noqa: E402
 
-__all__ = ["Robot", "models", "__version__"] + list(_errors_all)
+__all__ = ["Robot", "models", "control", "sim", "trajectory", "__version__"] + list(_errors_all)
