@@ -70,13 +70,16 @@ def main():
         n = args.n_batch
         Q = robot.random_configuration(seed=1, n=n)
         V, A = rng.normal(size=(n, robot.nv)), rng.normal(size=(n, robot.nv))
-        t = time.perf_counter()
-        robot.inverse_dynamics(Q, V, A)
-        t_batch = time.perf_counter() - t
-        t = time.perf_counter()
-        for k in range(n):
-            robot.inverse_dynamics(Q[k], V[k], A[k])
-        t_loop = time.perf_counter() - t
+        robot.inverse_dynamics(Q[:64], V[:64], A[:64])  # start the thread pool
+        t_batch = t_loop = float("inf")
+        for _ in range(3):
+            t = time.perf_counter()
+            robot.inverse_dynamics(Q, V, A)
+            t_batch = min(t_batch, time.perf_counter() - t)
+            t = time.perf_counter()
+            for k in range(n):
+                robot.inverse_dynamics(Q[k], V[k], A[k])
+            t_loop = min(t_loop, time.perf_counter() - t)
         print(f"{name:8} batch of {n} RNEA: {t_batch * 1e3:.1f} ms, loop {t_loop * 1e3:.1f} ms, speed-up {t_loop / t_batch:.1f}x "
               f"({os.cpu_count()} cores)")
 

@@ -81,7 +81,7 @@ def test_errors_are_specific():
         robot.mass_matrix(Q)
     with pytest.raises(opspace.ShapeError, match="f_ext"):
         robot.inverse_dynamics(q, v, v, f_ext=np.zeros((3, 6)))
-    with pytest.raises(opspace.NonFiniteError, match="f_ext"):
+    with pytest.raises(opspace.NonFiniteError, match="f_ext: non-finite value NaN at index 16"):
         f = np.zeros((len(robot.body_names), 6))
         f[2, 4] = np.nan
         robot.inverse_dynamics(q, v, v, f_ext=f)

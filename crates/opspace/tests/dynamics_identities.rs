@@ -362,8 +362,8 @@ fn bad_input_gets_specific_errors() {
     nonfinite(dynamics::aba(&model, &mut data, &q, &badv, &v, None).unwrap_err(), "v", 5);
     let mut fe = vec![Force::zero(); model.nbodies()];
     fe[3].lin.y = f64::NEG_INFINITY;
-    nonfinite(dynamics::rnea(&model, &mut data, &q, &v, &v, Some(&fe)).unwrap_err(), "f_ext", 3 * 6 + 4);
-    nonfinite(dynamics::aba(&model, &mut data, &q, &v, &v, Some(&fe)).unwrap_err(), "f_ext", 3 * 6 + 4);
+    nonfinite(dynamics::rnea(&model, &mut data, &q, &v, &v, Some(&fe)).unwrap_err(), "f_ext", 3 * 6 + 1);
+    nonfinite(dynamics::aba(&model, &mut data, &q, &v, &v, Some(&fe)).unwrap_err(), "f_ext", 3 * 6 + 1);
 
     // a solve before the factorization of the current A
     let mut x = vec![1.0; 7];

@@ -343,7 +343,8 @@ pub(crate) fn check_fext(model: &Model, f_ext: Option<&[Force]>) -> Result<()> {
             // (x · 0 is NaN iff x is not finite)
             let s = (fi.ang * 0.0).sum() + (fi.lin * 0.0).sum();
             if s != 0.0 {
-                let vals = [fi.ang.x, fi.ang.y, fi.ang.z, fi.lin.x, fi.lin.y, fi.lin.z];
+                // indices in the [linear; angular] order of the Python rows
+                let vals = [fi.lin.x, fi.lin.y, fi.lin.z, fi.ang.x, fi.ang.y, fi.ang.z];
                 if let Some((k, &value)) = vals.iter().enumerate().find(|(_, v)| !v.is_finite()) {
                     return Err(Error::NonFinite { what: "f_ext".into(), index: 6 * i + k, value });
                 }
