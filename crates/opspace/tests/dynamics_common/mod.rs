@@ -91,10 +91,26 @@ pub fn panda_like() -> Model {
     b.build().expect("panda-like chain builds")
 }
 
+/// A tree with a floating joint below a revolute one (a free body carried by
+/// an arm, with a further pendulum on it): multi-dof joints away from the root.
+pub fn inner_floating() -> Model {
+    let mut rng = Rng::new(77);
+    let mut b = ModelBuilder::new("inner_floating");
+    b.gravity = Vec3::new(0.5, -1.0, -9.81);
+    for i in 0..4 {
+        b.link(LinkSpec::new(format!("l{i}"), random_inertia(&mut rng)));
+    }
+    let o = |x: f64, y: f64, z: f64| Transform::new(rpy(0.3, -0.2, 0.5), Vec3::new(x, y, z));
+    b.joint(JointSpec::new("arm", JointKind::Revolute { axis: Vec3::new(0.0, 0.6, 0.8) }, "l0", "l1", o(0.1, 0.0, 0.3)).with_limits(-3.0, 3.0))
+        .joint(JointSpec::new("free", JointKind::Floating, "l1", "l2", o(0.2, -0.1, 0.0)))
+        .joint(JointSpec::new("pend", JointKind::Revolute { axis: Vec3::x() }, "l2", "l3", o(0.0, 0.3, -0.2)).with_limits(-3.0, 3.0));
+    b.build().expect("inner floating tree builds")
+}
+
 /// The models the identity tests run on: the built-ins, the Panda-like chain,
 /// random fixed-base trees and random floating-base trees.
 pub fn test_models() -> Vec<Model> {
-    let mut v = vec![opspace::io::models::load("planar_2r").unwrap(), opspace::io::models::load("rp_arm").unwrap(), panda_like()];
+    let mut v = vec![opspace::io::models::load("planar_2r").unwrap(), opspace::io::models::load("rp_arm").unwrap(), panda_like(), inner_floating()];
     for seed in 0..12u64 {
         v.push(random_tree(100 + seed, 1 + (seed as usize % 8), false));
     }
