@@ -424,9 +424,12 @@ fn lambda_inverse_fixed<const M: usize>(factor: &AFactor, out: &mut TaskDynamics
 /// `out = a⁻¹` for a symmetric positive definite `a` (m × m) via Cholesky, no
 /// allocation; m ≤ 6 goes through nalgebra's fixed-size Cholesky of a padded 6 × 6
 /// (diag(a, I) has the inverse diag(a⁻¹, I)). Returns false if `a` is not
-/// numerically positive definite. `scratch` is m × m.
+/// numerically positive definite: a squared pivot at or below 1e-13 times the
+/// largest diagonal entry (a condition number beyond ~1e13, where the inverse
+/// has no correct digit left) counts as singular. `scratch` is m × m.
 fn spd_inverse(a: &DMatrix<f64>, scratch: &mut DMatrix<f64>, out: &mut DMatrix<f64>) -> bool {
     let m = a.nrows();
+    let tol = 1e-13 * (0..m).map(|i| a[(i, i)]).fold(0.0f64, f64::max);
     if m <= 6 {
         let mut p = nalgebra::Matrix6::<f64>::identity();
         for c in 0..m {
@@ -436,7 +439,7 @@ fn spd_inverse(a: &DMatrix<f64>, scratch: &mut DMatrix<f64>, out: &mut DMatrix<f
         }
         let Some(ch) = nalgebra::Cholesky::new(p) else { return false };
         let l = ch.l_dirty();
-        if !(0..m).all(|i| l[(i, i)] > 0.0 && l[(i, i)].is_finite()) {
+        if !(0..m).all(|i| l[(i, i)] * l[(i, i)] > tol && l[(i, i)].is_finite()) {
             return false;
         }
         let inv = ch.inverse();
@@ -448,7 +451,7 @@ fn spd_inverse(a: &DMatrix<f64>, scratch: &mut DMatrix<f64>, out: &mut DMatrix<f
         return true;
     }
     scratch.copy_from(a);
-    if !cholesky_in_place(scratch) {
+    if !cholesky_in_place(scratch) || !(0..m).all(|i| scratch[(i, i)] * scratch[(i, i)] > tol) {
         return false;
     }
     cholesky_inverse(scratch, out);
