@@ -3,7 +3,7 @@
 //! the Panda's kinematics). Pinocchio C++'s route to Λ (computeMinverse +
 //! frame Jacobian + J A⁻¹ Jᵀ + Cholesky) takes 2.2 µs on this machine.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::Criterion;
 use nalgebra::DMatrix;
 use opspace::control::orientation::OrientationError;
 use opspace::control::trajectory::{ConstantOrientation, Quintic};
@@ -145,9 +145,71 @@ fn bench(c: &mut Criterion) {
     eprintln!("{name}: simulated 2.0 s (RK4, 1 kHz, full controller) in {wall:.4} s of wall time: real-time factor {:.0}", 2.0 / wall);
 }
 
-criterion_group! {
-    name = benches;
-    config = Criterion::default().warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2)).sample_size(30);
-    targets = bench
+/// Best of 200 batches of 2000 calls, in ns (the least disturbed batch on a
+/// shared machine; the same measure as benchmarks/pin_opspace.cpp).
+fn min_batch<F: FnMut()>(mut f: F) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..200 {
+        let t = std::time::Instant::now();
+        for _ in 0..2000 {
+            f();
+        }
+        best = best.min(t.elapsed().as_secs_f64() / 2000.0);
+    }
+    best * 1e9
 }
-criterion_main!(benches);
+
+/// `OPSPACE_MIN_BATCH=1`: the Λ route, the task dynamics, the control tick and
+/// the sim step of the built-in Panda, timed by [`min_batch`].
+fn min_batch_report() {
+    let (m, name) = robot();
+    let mut d = Data::new(&m);
+    let q = m.random_configuration(3);
+    let v: Vec<f64> = (0..m.nv).map(|i| 0.2 * (i as f64).sin()).collect();
+    let ee = ee_frame(&m);
+    let mut j = DMatrix::zeros(6, m.nv);
+    let mut td = TaskDynamics::new(6, m.nv);
+    let lam = min_batch(|| {
+        dynamics::crba(&m, &mut d, black_box(&q)).unwrap();
+        dynamics::factor_mass_matrix(&m, &mut d).unwrap();
+        kinematics::frame_jacobian(&m, &d, ee, &Vec3::zeros(), Expressed::World, &mut j).unwrap();
+        let f = AFactor { ltdl: &d.dynamics.ltdl, dof_parent: &d.dynamics.dof_parent };
+        osd::lambda_inverse(&f, &j, &mut td).unwrap();
+        osd::invert_lambda(Regularization::None, &mut td).unwrap();
+    });
+    let all = min_batch(|| {
+        osd::model_task_dynamics(&m, &mut d, black_box(&q), black_box(&v), osd::TaskSpec::Frame(ee), Regularization::None).unwrap();
+    });
+    let mut ctl = controller(&m, &q);
+    let mut tau = vec![0.0; m.nv];
+    let tick = min_batch(|| ctl.torque(0.5, black_box(&q), black_box(&v), &mut tau).unwrap());
+    let q0 = m.random_configuration(4);
+    let mut ctl = controller(&m, &q0);
+    let mut sim = Simulator::new(m.clone(), SimConfig { dt: 1e-3, ..Default::default() }).unwrap();
+    sim.set_state(&q0, &vec![0.0; m.nv], 0.0).unwrap();
+    let step = min_batch(|| {
+        if sim.steps >= 2000 {
+            sim.set_state(&q0, &vec![0.0; m.nv], 0.0).unwrap();
+            sim.log.reserve(2000);
+        }
+        sim.step(&mut ctl).unwrap()
+    });
+    println!("{name} nv={}: Lambda (crba + LTDL + J + Λ⁻¹ + Cholesky) {lam:.0} ns", m.nv);
+    println!("{name}: Λ, μ, p, J̄, N from q, v (FK, J, J̇q̇, CRBA, LTDL, RNEA, g) {all:.0} ns");
+    println!("{name}: control tick (6-D pose tracking + posture) {tick:.0} ns");
+    println!("{name}: sim step (RK4, 1 kHz, full controller) {step:.0} ns: real-time factor {:.0}", 1e-3 / (step * 1e-9));
+}
+
+fn benches() {
+    let mut c = Criterion::default().warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2)).sample_size(30).configure_from_args();
+    bench(&mut c);
+}
+
+fn main() {
+    if std::env::var_os("OPSPACE_MIN_BATCH").is_some() {
+        min_batch_report();
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
