@@ -28,9 +28,7 @@
 //!
 //! [`solve_into`] allocates nothing (all buffers are in [`IkWorkspace`]).
 
-use super::inverse::{
-    check_spd_into, pinv_into, sr_inverse_into, weighted_left_inverse_into, weighted_right_inverse_into, Damping, InverseWorkspace,
-};
+use super::inverse::{check_spd_into, pinv_into, sr_inverse_into, weighted_sr_inverse_into, Damping, InverseWorkspace, WeightSide};
 use super::rotation::{check_rotation, rotation_vector_error};
 use crate::data::Data;
 use crate::error::{check_vector, Error, Result};
@@ -86,10 +84,13 @@ impl IkTarget {
 pub enum IkMethod {
     /// The Moore–Penrose pseudo-inverse (SVD) with a rank tolerance (default max(m,n)·ε·σ_max).
     Pseudo { tol: Option<f64> },
-    /// The notes' weighted generalized inverse: with a joint-space weight W (n×n) the
-    /// right form W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹ (needs m ≤ n), with a task-space weight (m×m) the left
-    /// form (JᵀW⁻¹J)⁻¹JᵀW⁻¹ (needs m ≥ n). Undamped: stops with `Singular` at a singularity.
-    Weighted { w: DMatrix<f64> },
+    /// The notes' weighted generalized inverse, optionally damped: with a joint-space
+    /// weight W (n×n) W⁻¹Jᵀ(JW⁻¹Jᵀ + kI)⁻¹, with a task-space weight (m×m, m ≠ n)
+    /// (JᵀW⁻¹J + kI)⁻¹JᵀW⁻¹ ([`super::inverse::weighted_sr_inverse_into`]). With
+    /// `Damping::Fixed(0.0)` it is the undamped inverse of the notes, which stops with
+    /// `Singular` where JW⁻¹Jᵀ is singular (also when joints frozen at their limits leave
+    /// fewer than m columns).
+    Weighted { w: DMatrix<f64>, damping: Damping },
     /// The singularity-robust inverse J* = Jᵀ(JJᵀ + kI)⁻¹.
     Damped(Damping),
 }
@@ -124,14 +125,25 @@ pub struct IkOptions {
     pub respect_limits: bool,
     /// Stop as `Unreachable`/`JointLimits` when ‖Jᵀe‖ ≤ grad_tol ‖J‖_F ‖e‖ (a stationary residual).
     pub grad_tol: f64,
-    /// Iterations without relative decrease of the error above `1e-12` that count as stagnation.
+    /// Stagnation: `stall_iterations` consecutive iterations whose relative decrease of the
+    /// error ½(‖e_p‖² + ‖e_r‖²) is at most `stall_decrease`.
     pub stall_iterations: usize,
+    pub stall_decrease: f64,
+    /// At a stationary residual (‖Jᵀe‖ ≈ 0) the configuration is perturbed (±`kick_size`
+    /// per joint, seeded) up to `kicks` times: a saddle — e.g. a stretched arm whose target
+    /// lies inward along the arm — is left, a true least-squares minimum comes back with the
+    /// same residual and is then reported.
+    pub kicks: usize,
+    pub kick_size: f64,
     /// Random restarts (seeded by `seed`) after a run that does not converge.
     pub restarts: usize,
     pub seed: u64,
     /// With a secondary objective: after the task converged, keep iterating (within
-    /// `max_iterations`) until the nullspace step is below this (max |δq_i|).
+    /// `max_iterations`) until the step is below this (max |δq_i|); meanwhile the task
+    /// error may grow to `secondary_slack` (m, rad) before the task term pulls it back.
+    /// The configuration returned always meets the task tolerance.
     pub secondary_tol: f64,
+    pub secondary_slack: f64,
 }
 
 impl Default for IkOptions {
@@ -149,9 +161,13 @@ impl Default for IkOptions {
             respect_limits: true,
             grad_tol: 1e-7,
             stall_iterations: 8,
+            stall_decrease: 1e-6,
+            kicks: 2,
+            kick_size: 0.05,
             restarts: 0,
             seed: 0,
             secondary_tol: 1e-6,
+            secondary_slack: 1e-3,
         }
     }
 }
@@ -224,6 +240,7 @@ pub struct IkWorkspace {
     q: Vec<f64>,
     q_trial: Vec<f64>,
     q_best: Vec<f64>,
+    q_conv: Vec<f64>,
     dq: Vec<f64>,
     dq0: Vec<f64>,
     grad: Vec<f64>,
@@ -245,6 +262,7 @@ impl IkWorkspace {
             q: vec![0.0; nq],
             q_trial: vec![0.0; nq],
             q_best: vec![0.0; nq],
+            q_conv: vec![0.0; nq],
             dq: vec![0.0; nv],
             dq0: vec![0.0; nv],
             grad: vec![0.0; nv],
@@ -279,6 +297,9 @@ fn validate_options(model: &Model, opts: &IkOptions, m: usize, ws: &mut IkWorksp
     nonneg("joint_limit_gain", opts.joint_limit_gain)?;
     nonneg("grad_tol", opts.grad_tol)?;
     pos("secondary_tol", opts.secondary_tol)?;
+    pos("secondary_slack", opts.secondary_slack)?;
+    nonneg("stall_decrease", opts.stall_decrease)?;
+    nonneg("kick_size", opts.kick_size)?;
     if let Some(qr) = &opts.q_rest {
         check_vector("q_rest", qr, model.nq)?;
     }
@@ -286,17 +307,17 @@ fn validate_options(model: &Model, opts: &IkOptions, m: usize, ws: &mut IkWorksp
         IkMethod::Pseudo { tol: Some(t) } => nonneg("tol", *t)?,
         IkMethod::Pseudo { tol: None } => {}
         IkMethod::Damped(d) => d.validate()?,
-        IkMethod::Weighted { w } => {
+        IkMethod::Weighted { w, damping } => {
             let n = model.nv;
             let s = w.nrows();
-            let ok = (s == n && m <= n) || (s == m && m >= n);
-            if !ok || w.ncols() != s {
+            if !(s == n || s == m) || w.ncols() != s {
                 return Err(Error::shape(
                     "W",
-                    format!("({n}, {n}) joint weight (task rows {m} <= {n}) or ({m}, {m}) task weight (task rows {m} >= {n})"),
+                    format!("({n}, {n}) joint weight or ({m}, {m}) task weight"),
                     format!("({}, {})", w.nrows(), w.ncols()),
                 ));
             }
+            damping.validate()?;
             check_spd_into(w.as_view(), &mut ws.inv)?;
         }
     }
@@ -392,13 +413,9 @@ fn compute_inverse(opts: &IkOptions, m: usize, ws: &mut IkWorkspace) -> Result<f
             Ok(0.0)
         }
         IkMethod::Damped(d) => sr_inverse_into(ja, *d, &mut ws.inv, out),
-        IkMethod::Weighted { w } => {
-            if w.nrows() == nv && m <= nv {
-                weighted_right_inverse_into(ja, w.as_view(), &mut ws.inv, out)?;
-            } else {
-                weighted_left_inverse_into(ja, w.as_view(), &mut ws.inv, out)?;
-            }
-            Ok(0.0)
+        IkMethod::Weighted { w, damping } => {
+            let side = if w.nrows() == nv { WeightSide::Joint } else { WeightSide::Task };
+            weighted_sr_inverse_into(ja, w.as_view(), side, *damping, &mut ws.inv, out)
         }
     }
 }
@@ -458,137 +475,227 @@ struct RunResult {
     secondary_converged: bool,
 }
 
-/// One run from ws.q; leaves the final configuration in ws.q and the FK of it in `data`.
-fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, frame: usize, target: &IkTarget, opts: &IkOptions) -> Result<RunResult> {
-    let m = target.dim();
+enum Step {
+    /// A step in ws.dq; the damping applied and max |δq_i|.
+    Ready { damping: f64, size: f64 },
+    /// The undamped inverse failed at a singular Jacobian.
+    Singular,
+}
+
+/// Computes the step ws.dq = δq0 + J#(α e − J δq0) at ws.q with the joint-limit active set
+/// (needs ws.j, ws.e). Without `use_secondary`, δq0 = 0.
+fn compute_step(model: &Model, opts: &IkOptions, ws: &mut IkWorkspace, m: usize, use_secondary: bool) -> Result<Step> {
     let nv = ws.nv;
+    ws.frozen.fill(false);
+    let mut damping = 0.0;
+    for _pass in 0..=nv {
+        ws.ja.copy_from(&ws.j);
+        for c in 0..nv {
+            if ws.frozen[c] {
+                ws.ja.column_mut(c).fill(0.0);
+            }
+        }
+        damping = match compute_inverse(opts, m, ws) {
+            Ok(k) => k,
+            Err(Error::Singular(_)) => return Ok(Step::Singular),
+            Err(e) => return Err(e),
+        };
+        if !(use_secondary && secondary(model, opts, &ws.q, &ws.frozen, &mut ws.dq0)) {
+            ws.dq0.fill(0.0);
+        }
+        // The secondary objective must not swamp the task (its gradient is unbounded at
+        // a joint limit): each entry at most max_step.
+        for v in ws.dq0.iter_mut() {
+            *v = v.clamp(-opts.max_step, opts.max_step);
+        }
+        for r in 0..m {
+            let mut v = opts.gain * ws.e[r];
+            for c in 0..nv {
+                v -= ws.ja[(r, c)] * ws.dq0[c];
+            }
+            ws.tmp[r] = v;
+        }
+        for r in 0..nv {
+            let mut v = ws.dq0[r];
+            for k in 0..m {
+                v += ws.jinv[(r, k)] * ws.tmp[k];
+            }
+            ws.dq[r] = if ws.frozen[r] { 0.0 } else { v };
+        }
+        if !opts.respect_limits {
+            break;
+        }
+        let mut changed = false;
+        for c in 0..nv {
+            if ws.frozen[c] {
+                continue;
+            }
+            if let Some((lo, hi, qc)) = limits_of(model, &ws.q, c) {
+                let eps = 1e-12 * (1.0 + qc.abs());
+                if (qc >= hi - eps && ws.dq[c] > 0.0) || (qc <= lo + eps && ws.dq[c] < 0.0) {
+                    ws.frozen[c] = true;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let size = ws.dq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    Ok(Step::Ready { damping, size })
+}
+
+/// Backtracking along ws.dq from ws.q (step scaled to max |δq_i| ≤ max_step, then halved
+/// up to 12 times). A trial is accepted when the error decreases, or (`slack`) when both
+/// residuals stay within the secondary slack. On success ws.q_trial holds the new
+/// configuration, `data` its FK and ws.e its error; returns (‖e_p‖, ‖e_r‖). On failure
+/// `data` and ws.e are left at the last trial.
+#[allow(clippy::too_many_arguments)]
+fn line_search(
+    model: &Model,
+    data: &mut Data,
+    ws: &mut IkWorkspace,
+    frame: usize,
+    target: &IkTarget,
+    opts: &IkOptions,
+    f: f64,
+    slack: bool,
+    size: f64,
+) -> Result<Option<(f64, f64)>> {
+    let nv = ws.nv;
+    let mut alpha = if size > opts.max_step { opts.max_step / size } else { 1.0 };
+    for _ in 0..12 {
+        for c in 0..nv {
+            ws.dq0[c] = alpha * ws.dq[c];
+        }
+        model.integrate(&ws.q, &ws.dq0, 1.0, &mut ws.q_trial)?;
+        model.normalize(&mut ws.q_trial);
+        if opts.respect_limits {
+            clamp_limits(model, &mut ws.q_trial);
+        }
+        forward_kinematics(model, data, &ws.q_trial)?;
+        let (a, b) = task_error(model, data, frame, target, &mut ws.e)?;
+        let ok = merit(a, b) < f || (slack && a <= opts.secondary_slack && b <= opts.secondary_slack);
+        if ok {
+            return Ok(Some((a, b)));
+        }
+        alpha *= 0.5;
+    }
+    Ok(None)
+}
+
+/// Perturbs the 1-dof joints of ws.q by ±size (uniform, seeded), within the limits.
+fn kick(model: &Model, opts: &IkOptions, rng: &mut Rng, q: &mut [f64]) {
+    for j in &model.joints {
+        if j.nq == 1 {
+            q[j.idx_q] += rng.range(-opts.kick_size, opts.kick_size);
+        }
+    }
+    if opts.respect_limits {
+        clamp_limits(model, q);
+    }
+}
+
+/// One run from ws.q; leaves the final configuration in ws.q and the FK of it in `data`.
+fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, frame: usize, target: &IkTarget, opts: &IkOptions, rng: &mut Rng) -> Result<RunResult> {
+    let m = target.dim();
     let has_secondary = (opts.q_rest.is_some() && opts.posture_gain > 0.0) || opts.joint_limit_gain > 0.0;
+    let within = |ep: f64, er: f64| ep <= opts.tol_position && er <= opts.tol_rotation;
     forward_kinematics(model, data, &ws.q)?;
     let (mut ep, mut er) = task_error(model, data, frame, target, &mut ws.e)?;
     let mut f = merit(ep, er);
     let mut stall = 0usize;
     let mut damping = 0.0;
-    for it in 0..opts.max_iterations {
-        let task_done = ep <= opts.tol_position && er <= opts.tol_rotation;
-        if task_done && !has_secondary {
-            return Ok(RunResult { reason: IkStatus::Converged, iterations: it, ep, er, damping, secondary_converged: true });
+    let mut kicks = 0usize;
+    let mut f_stationary = f64::INFINITY;
+    // Once the task has converged with a secondary objective, the nullspace phase.
+    let mut secondary_phase = false;
+    let mut conv = (0.0, 0.0);
+    let result = |it: usize, reason: IkStatus, ep: f64, er: f64, damping: f64, sec: bool| RunResult {
+        reason,
+        iterations: it,
+        ep,
+        er,
+        damping,
+        secondary_converged: sec,
+    };
+    let mut it = 0usize;
+    // How a run ends when it cannot go on: in the nullspace phase, at the last configuration
+    // that met the task tolerance.
+    macro_rules! finish {
+        ($reason:expr, $iters:expr) => {{
+            if secondary_phase {
+                if !within(ep, er) {
+                    ws.q.copy_from_slice(&ws.q_conv);
+                    forward_kinematics(model, data, &ws.q)?;
+                    return Ok(result($iters, IkStatus::Converged, conv.0, conv.1, damping, false));
+                }
+                return Ok(result($iters, IkStatus::Converged, ep, er, damping, false));
+            }
+            return Ok(result($iters, $reason, ep, er, damping, false));
+        }};
+    }
+    while it < opts.max_iterations {
+        let task_done = within(ep, er);
+        if task_done {
+            if !has_secondary {
+                return Ok(result(it, IkStatus::Converged, ep, er, damping, true));
+            }
+            secondary_phase = true;
+            ws.q_conv.copy_from_slice(&ws.q);
+            conv = (ep, er);
         }
         frame_jacobian(model, data, frame, &Vec3::zeros(), Expressed::World, &mut ws.j)?;
-        // Active set of joints frozen at a limit (step pointing outward).
-        ws.frozen.fill(false);
-        let mut k_applied = 0.0;
-        let mut secondary_step = 0.0f64;
-        for _pass in 0..=nv {
-            ws.ja.copy_from(&ws.j);
-            for c in 0..nv {
-                if ws.frozen[c] {
-                    ws.ja.column_mut(c).fill(0.0);
-                }
-            }
-            k_applied = match compute_inverse(opts, m, ws) {
-                Ok(k) => k,
-                Err(Error::Singular(_)) => {
-                    return Ok(RunResult { reason: IkStatus::Singular, iterations: it, ep, er, damping, secondary_converged: false })
-                }
-                Err(e) => return Err(e),
-            };
-            let any = has_secondary && secondary(model, opts, &ws.q, &ws.frozen, &mut ws.dq0);
-            if !any {
-                ws.dq0.fill(0.0);
-            }
-            // δq = δq0 + J#(α e − J δq0)
-            for r in 0..m {
-                let mut v = if task_done { 0.0 } else { opts.gain * ws.e[r] };
-                for c in 0..nv {
-                    v -= ws.ja[(r, c)] * ws.dq0[c];
-                }
-                ws.tmp[r] = v;
-            }
-            for r in 0..nv {
-                let mut v = ws.dq0[r];
-                for k in 0..m {
-                    v += ws.jinv[(r, k)] * ws.tmp[k];
-                }
-                ws.dq[r] = if ws.frozen[r] { 0.0 } else { v };
-            }
-            if task_done {
-                secondary_step = ws.dq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            }
-            if !opts.respect_limits {
-                break;
-            }
-            let mut changed = false;
-            for c in 0..nv {
-                if ws.frozen[c] {
-                    continue;
-                }
-                if let Some((lo, hi, qc)) = limits_of(model, &ws.q, c) {
-                    let eps = 1e-12 * (1.0 + qc.abs());
-                    if (qc >= hi - eps && ws.dq[c] > 0.0) || (qc <= lo + eps && ws.dq[c] < 0.0) {
-                        ws.frozen[c] = true;
-                        changed = true;
-                    }
-                }
-            }
-            if !changed {
-                break;
-            }
+        let (k, size) = match compute_step(model, opts, ws, m, has_secondary)? {
+            Step::Ready { damping, size } => (damping, size),
+            Step::Singular => finish!(IkStatus::Singular, it),
+        };
+        damping = k;
+        if task_done && size <= opts.secondary_tol {
+            return Ok(result(it, IkStatus::Converged, ep, er, damping, true));
         }
-        damping = k_applied;
-        if task_done {
-            if secondary_step <= opts.secondary_tol {
-                return Ok(RunResult { reason: IkStatus::Converged, iterations: it, ep, er, damping, secondary_converged: true });
-            }
-        } else {
+        if !secondary_phase {
             // A stationary residual: nothing a step along J's range can reduce.
             let rel_masked = relative_gradient(ws, m, true);
             if rel_masked <= opts.grad_tol {
+                if kicks < opts.kicks && f < f_stationary * (1.0 - 1e-6) {
+                    f_stationary = f;
+                    kicks += 1;
+                    kick(model, opts, rng, &mut ws.q);
+                    forward_kinematics(model, data, &ws.q)?;
+                    let (a, b) = task_error(model, data, frame, target, &mut ws.e)?;
+                    ep = a;
+                    er = b;
+                    f = merit(a, b);
+                    stall = 0;
+                    it += 1;
+                    continue;
+                }
                 let rel_full = relative_gradient(ws, m, false);
                 let reason = if rel_full <= opts.grad_tol { IkStatus::Unreachable } else { IkStatus::JointLimits };
-                return Ok(RunResult { reason, iterations: it, ep, er, damping, secondary_converged: false });
+                return Ok(result(it, reason, ep, er, damping, false));
             }
         }
-        // Step-size control: max |δq_i| ≤ max_step, then backtracking.
-        let big = ws.dq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        let mut alpha = if big > opts.max_step { opts.max_step / big } else { 1.0 };
-        let mut accepted = false;
-        let mut f_new = f;
-        let (mut ep_new, mut er_new) = (ep, er);
-        for _ in 0..12 {
-            for c in 0..nv {
-                ws.dq0[c] = alpha * ws.dq[c];
+        let mut found = line_search(model, data, ws, frame, target, opts, f, secondary_phase, size)?;
+        if found.is_none() && has_secondary {
+            // the secondary objective may be what blocks the descent: retry with the task alone
+            if let Step::Ready { damping: k, size } = compute_step(model, opts, ws, m, false)? {
+                damping = k;
+                found = line_search(model, data, ws, frame, target, opts, f, false, size)?;
             }
-            model.integrate(&ws.q, &ws.dq0, 1.0, &mut ws.q_trial)?;
-            model.normalize(&mut ws.q_trial);
-            if opts.respect_limits {
-                clamp_limits(model, &mut ws.q_trial);
-            }
-            forward_kinematics(model, data, &ws.q_trial)?;
-            let (a, b) = task_error(model, data, frame, target, &mut ws.e)?;
-            let f_t = merit(a, b);
-            // Accept any decrease; in the nullspace phase accept a task error still within tolerance.
-            let ok = if task_done { a <= opts.tol_position && b <= opts.tol_rotation } else { f_t < f };
-            if ok {
-                accepted = true;
-                f_new = f_t;
-                ep_new = a;
-                er_new = b;
-                break;
-            }
-            alpha *= 0.5;
         }
-        if !accepted {
-            // restore the error at q
+        it += 1;
+        let Some((ep_new, er_new)) = found else {
+            // restore the FK and the error at q
             forward_kinematics(model, data, &ws.q)?;
             task_error(model, data, frame, target, &mut ws.e)?;
-            if task_done {
-                return Ok(RunResult { reason: IkStatus::Converged, iterations: it + 1, ep, er, damping, secondary_converged: false });
-            }
             let reason = classify_stall(model, ws, m);
-            return Ok(RunResult { reason, iterations: it + 1, ep, er, damping, secondary_converged: false });
-        }
+            finish!(reason, it)
+        };
+        let f_new = merit(ep_new, er_new);
         ws.q.copy_from_slice(&ws.q_trial);
-        if !task_done && f - f_new <= 1e-12 * f {
+        if !secondary_phase && f - f_new <= opts.stall_decrease * f {
             stall += 1;
         } else {
             stall = 0;
@@ -599,12 +706,25 @@ fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, frame: usize, targe
         if stall >= opts.stall_iterations {
             frame_jacobian(model, data, frame, &Vec3::zeros(), Expressed::World, &mut ws.j)?;
             let reason = classify_stall(model, ws, m);
-            return Ok(RunResult { reason, iterations: it + 1, ep, er, damping, secondary_converged: false });
+            if matches!(reason, IkStatus::Unreachable | IkStatus::JointLimits) && kicks < opts.kicks && f < f_stationary * (1.0 - 1e-6) {
+                f_stationary = f;
+                kicks += 1;
+                kick(model, opts, rng, &mut ws.q);
+                forward_kinematics(model, data, &ws.q)?;
+                let (a, b) = task_error(model, data, frame, target, &mut ws.e)?;
+                ep = a;
+                er = b;
+                f = merit(a, b);
+                stall = 0;
+                continue;
+            }
+            return Ok(result(it, reason, ep, er, damping, false));
         }
     }
-    let task_done = ep <= opts.tol_position && er <= opts.tol_rotation;
-    let reason = if task_done { IkStatus::Converged } else { IkStatus::MaxIterations };
-    Ok(RunResult { reason, iterations: opts.max_iterations, ep, er, damping, secondary_converged: false })
+    if within(ep, er) {
+        return Ok(result(opts.max_iterations, IkStatus::Converged, ep, er, damping, false));
+    }
+    finish!(IkStatus::MaxIterations, opts.max_iterations)
 }
 
 /// No progress: Unreachable if the residual is (nearly) stationary, JointLimits if only
@@ -680,7 +800,7 @@ pub fn solve_into(
         if opts.respect_limits {
             clamp_limits(model, &mut ws.q);
         }
-        let r = run(model, data, ws, frame, target, opts)?;
+        let r = run(model, data, ws, frame, target, opts, &mut rng)?;
         total += r.iterations;
         let f = merit(r.ep, r.er);
         let converged = r.reason == IkStatus::Converged;

@@ -106,6 +106,8 @@ pub struct InverseWorkspace {
     chol: Vec<f64>,
     chol_w: Vec<f64>,
     rhs: Vec<f64>,
+    // J̃ of the weighted SR inverse (m×n)
+    jt: Vec<f64>,
     // last decomposition: (m, n) and whether b holds A (m ≥ n) or Aᵀ
     last: Option<(usize, usize)>,
 }
@@ -123,6 +125,7 @@ impl InverseWorkspace {
             chol: vec![0.0; p * p],
             chol_w: vec![0.0; p * p],
             rhs: vec![0.0; p],
+            jt: vec![0.0; p * k],
             last: None,
         }
     }
@@ -193,18 +196,22 @@ fn decompose(a: &MatRef, ws: &mut InverseWorkspace) {
         w[i * k + i] = 1.0;
     }
     for _ in 0..MAX_SWEEPS {
+        // squared column norms, refreshed every sweep and updated exactly after each rotation
+        for i in 0..k {
+            sigma[i] = b[i * p..(i + 1) * p].iter().map(|x| x * x).sum();
+        }
         let mut rotated = false;
         for i in 0..k.saturating_sub(1) {
             for j in i + 1..k {
-                let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
-                for r in 0..p {
-                    let x = b[i * p + r];
-                    let y = b[j * p + r];
-                    alpha += x * x;
-                    beta += y * y;
-                    gamma += x * y;
+                let (alpha, beta) = (sigma[i], sigma[j]);
+                if alpha == 0.0 || beta == 0.0 {
+                    continue;
                 }
-                if gamma == 0.0 || gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt() {
+                let (lo, hi) = b.split_at_mut(j * p);
+                let bi = &mut lo[i * p..(i + 1) * p];
+                let bj = &mut hi[..p];
+                let gamma: f64 = bi.iter().zip(bj.iter()).map(|(x, y)| x * y).sum();
+                if gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt() {
                     continue;
                 }
                 rotated = true;
@@ -213,17 +220,20 @@ fn decompose(a: &MatRef, ws: &mut InverseWorkspace) {
                 let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
                 let c = 1.0 / (1.0 + t * t).sqrt();
                 let s = c * t;
-                for r in 0..p {
-                    let x = b[i * p + r];
-                    let y = b[j * p + r];
-                    b[i * p + r] = c * x - s * y;
-                    b[j * p + r] = s * x + c * y;
+                for (x, y) in bi.iter_mut().zip(bj.iter_mut()) {
+                    let (xv, yv) = (*x, *y);
+                    *x = c * xv - s * yv;
+                    *y = s * xv + c * yv;
                 }
-                for r in 0..k {
-                    let x = w[i * k + r];
-                    let y = w[j * k + r];
-                    w[i * k + r] = c * x - s * y;
-                    w[j * k + r] = s * x + c * y;
+                sigma[i] = alpha - t * gamma;
+                sigma[j] = beta + t * gamma;
+                let (lo, hi) = w.split_at_mut(j * k);
+                let wi = &mut lo[i * k..(i + 1) * k];
+                let wj = &mut hi[..k];
+                for (x, y) in wi.iter_mut().zip(wj.iter_mut()) {
+                    let (xv, yv) = (*x, *y);
+                    *x = c * xv - s * yv;
+                    *y = s * xv + c * yv;
                 }
             }
         }
@@ -232,7 +242,7 @@ fn decompose(a: &MatRef, ws: &mut InverseWorkspace) {
         }
     }
     for i in 0..k {
-        sigma[i] = (0..p).map(|r| b[i * p + r] * b[i * p + r]).sum::<f64>().sqrt();
+        sigma[i] = b[i * p..(i + 1) * p].iter().map(|x| x * x).sum::<f64>().sqrt();
     }
     // Sort by decreasing σ (selection sort with column swaps; k is small).
     for i in 0..k {
@@ -843,4 +853,112 @@ pub fn penrose_conditions_checked(a: &DMatrix<f64>, x: &DMatrix<f64>) -> Result<
     let r3 = rel((ax.transpose() - &ax).norm(), ax.norm());
     let r4 = rel((xa.transpose() - &xa).norm(), xa.norm());
     Ok([r1, r2, r3, r4])
+}
+
+/// Which space a weight of [`weighted_sr_inverse_into`] acts in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WeightSide {
+    /// W (n×n) on the joint space: J# = W⁻¹Jᵀ(JW⁻¹Jᵀ + kI)⁻¹, the notes' right weighted
+    /// inverse at k = 0 (least xᵀWx).
+    Joint,
+    /// W (m×m) on the task space: J# = (JᵀW⁻¹J + kI)⁻¹JᵀW⁻¹, the notes' left weighted
+    /// inverse at k = 0 (least W⁻¹-weighted residual).
+    Task,
+}
+
+/// The weighted singularity-robust inverse. With W = L Lᵀ it is the SR inverse of the
+/// scaled J̃ (J̃ = J L⁻ᵀ for a joint weight, L⁻¹J for a task weight) mapped back
+/// (J# = L⁻ᵀ J̃* or J̃* L⁻¹), so `Damping::Adaptive` acts on the weighted singular values
+/// and k = 0 gives the notes' weighted inverses (with the same rank requirements).
+/// Reads J, W; writes `out` (n×m) and the workspace; returns the damping applied.
+/// Errors: W not square of the right size, not symmetric, not positive definite
+/// (`InvalidArgument` on "W"); invalid damping; k = 0 at a rank-deficient J (`Singular`).
+pub fn weighted_sr_inverse_into(j: MatRef, w: MatRef, side: WeightSide, damping: Damping, ws: &mut InverseWorkspace, mut out: MatMut) -> Result<f64> {
+    let (m, n) = (j.nrows(), j.ncols());
+    ws.check(m, n)?;
+    check_matrix("J", &j)?;
+    check_out("weighted SR inverse output", &out, n, m)?;
+    damping.validate()?;
+    let s = match side {
+        WeightSide::Joint => n,
+        WeightSide::Task => m,
+    };
+    factor_weight(&w, s, ws)?;
+    let l = &ws.chol_w[..s * s];
+    // J̃ into jt (column-major m×n)
+    let jt = &mut ws.jt[..m * n];
+    for c in 0..n {
+        for r in 0..m {
+            jt[c * m + r] = j[(r, c)];
+        }
+    }
+    match side {
+        WeightSide::Joint => {
+            // J̃ = J L⁻ᵀ: each row x of J becomes y with L yᵀ = xᵀ (forward substitution)
+            for r in 0..m {
+                for i in 0..n {
+                    let mut v = jt[i * m + r];
+                    for k in 0..i {
+                        v -= l[k * n + i] * jt[k * m + r];
+                    }
+                    jt[i * m + r] = v / l[i * n + i];
+                }
+            }
+        }
+        WeightSide::Task => {
+            // J̃ = L⁻¹ J: each column forward-substituted
+            for c in 0..n {
+                for i in 0..m {
+                    let mut v = jt[c * m + i];
+                    for k in 0..i {
+                        v -= l[k * m + i] * jt[c * m + k];
+                    }
+                    jt[c * m + i] = v / l[i * m + i];
+                }
+            }
+        }
+    }
+    // SR inverse of J̃ into out; J̃ is moved out of the workspace meanwhile (no allocation)
+    let jbuf = std::mem::take(&mut ws.jt);
+    let jtil = MatRef::from_slice(&jbuf[..m * n], m, n);
+    let res = sr_inverse_into(jtil, damping, ws, out.as_view_mut());
+    ws.jt = jbuf;
+    let k = res?;
+    // sr_inverse_into works in ws.chol, so the factor of W in ws.chol_w is intact
+    let l = &ws.chol_w[..s * s];
+    match side {
+        WeightSide::Joint => {
+            // out ← L⁻ᵀ out: each column back-substituted with Lᵀ
+            for c in 0..m {
+                for i in (0..n).rev() {
+                    let mut v = out[(i, c)];
+                    for k in i + 1..n {
+                        v -= l[i * n + k] * out[(k, c)];
+                    }
+                    out[(i, c)] = v / l[i * n + i];
+                }
+            }
+        }
+        WeightSide::Task => {
+            // out ← out L⁻¹: each row x becomes y with Lᵀ yᵀ = xᵀ (back substitution)
+            for r in 0..n {
+                for i in (0..m).rev() {
+                    let mut v = out[(r, i)];
+                    for k in i + 1..m {
+                        v -= l[i * m + k] * out[(r, k)];
+                    }
+                    out[(r, i)] = v / l[i * m + i];
+                }
+            }
+        }
+    }
+    Ok(k)
+}
+
+/// Allocating form of [`weighted_sr_inverse_into`].
+pub fn weighted_sr_inverse(j: &DMatrix<f64>, w: &DMatrix<f64>, side: WeightSide, damping: Damping) -> Result<(DMatrix<f64>, f64)> {
+    let mut ws = InverseWorkspace::new(j.nrows(), j.ncols());
+    let mut out = DMatrix::zeros(j.ncols(), j.nrows());
+    let k = weighted_sr_inverse_into(j.as_view(), w.as_view(), side, damping, &mut ws, out.as_view_mut())?;
+    Ok((out, k))
 }
