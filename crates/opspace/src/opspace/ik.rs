@@ -7,7 +7,8 @@
 //! * J0# a choice of inverse ([`IkMethod`]): the pseudo-inverse, a weighted inverse, or
 //!   the singularity-robust (damped least-squares) inverse with fixed or adaptive damping
 //!   (Nakamura & Hanafusa 1986; Wampler 1986; Buss 2004);
-//! * δq0 a secondary objective projected into the nullspace: a posture q_rest
+//! * δq0 a secondary objective projected into the nullspace by the exact projector
+//!   I − J0⁺J0 (whatever inverse serves the task): a posture q_rest
 //!   (δq0 = −k (q − q_rest)) and/or joint-limit avoidance, the negative gradient of
 //!   Zghal et al.'s (1990) H(q) = Σ (q_max − q_min)² / (4 (q_max − q)(q − q_min)), scaled by
 //!   (q_max − q_min)²/8 per joint so that near mid-range it is −k (q − q_mid);
@@ -15,7 +16,10 @@
 //!   (their Jacobian column removed, the step recomputed: a clamping active set, as in
 //!   Baerlocher & Boulic 2004), then the configuration is clamped;
 //! * step-size control: the step is scaled so that max |δq_i| ≤ `max_step`, and a
-//!   backtracking line search halves it until the error ½(‖e_p‖² + ‖e_r‖²) decreases.
+//!   backtracking line search halves it until the error ½(‖e_p‖² + ‖e_r‖²) decreases;
+//!   the damped methods add Sugihara's (2011) error-dependent damping λ·½‖e‖²
+//!   (Levenberg–Marquardt; λ = 0.1 by default), which vanishes at convergence and keeps
+//!   Gauss–Newton steps from overshooting along near-singular directions far from the target.
 //!
 //! It stops with an [`IkStatus`]: `Converged` (‖e_p‖ ≤ tol_position and
 //! ‖e_r‖ ≤ tol_rotation), `Unreachable` (no progress possible with the residual bounded
@@ -114,6 +118,11 @@ pub struct IkOptions {
     pub tol_rotation: f64,
     /// Largest |δq_i| per iteration (rad or m).
     pub max_step: f64,
+    /// λ of Sugihara's (2011) error-dependent Levenberg–Marquardt damping: the damped
+    /// methods use k + λ·½(‖e_p‖² + ‖e_r‖²). It vanishes as the error does (quadratic
+    /// convergence is kept) and shortens steps along near-singular directions while the
+    /// error is large (fast stagnation at an unreachable target). 0 turns it off.
+    pub error_damping: f64,
     /// α: the fraction of the task error corrected per step, in (0, 1].
     pub gain: f64,
     /// Secondary objective: stay near `q_rest` (nq entries) with gain `posture_gain`.
@@ -154,6 +163,7 @@ impl Default for IkOptions {
             tol_position: 1e-9,
             tol_rotation: 1e-9,
             max_step: 0.5,
+            error_damping: 0.1,
             gain: 1.0,
             q_rest: None,
             posture_gain: 0.1,
@@ -236,6 +246,7 @@ pub struct IkWorkspace {
     j: DMatrix<f64>,
     ja: DMatrix<f64>,
     jinv: DMatrix<f64>,
+    jp: DMatrix<f64>,
     inv: InverseWorkspace,
     q: Vec<f64>,
     q_trial: Vec<f64>,
@@ -258,6 +269,7 @@ impl IkWorkspace {
             j: DMatrix::zeros(6, nv),
             ja: DMatrix::zeros(6, nv),
             jinv: DMatrix::zeros(nv, 6),
+            jp: DMatrix::zeros(nv, 6),
             inv: InverseWorkspace::new(6, nv),
             q: vec![0.0; nq],
             q_trial: vec![0.0; nq],
@@ -289,6 +301,7 @@ fn validate_options(model: &Model, opts: &IkOptions, m: usize, ws: &mut IkWorksp
     pos("tol_position", opts.tol_position)?;
     pos("tol_rotation", opts.tol_rotation)?;
     pos("max_step", opts.max_step)?;
+    nonneg("error_damping", opts.error_damping)?;
     pos("gain", opts.gain)?;
     if opts.gain > 1.0 {
         return Err(Error::invalid("gain", format!("must be in (0, 1], got {}", opts.gain)));
@@ -402,20 +415,43 @@ fn secondary(model: &Model, opts: &IkOptions, q: &[f64], frozen: &[bool], dq0: &
     any
 }
 
-/// Computes ws.jinv (nv × m) for the masked Jacobian ws.ja (first m rows). Returns the damping applied.
-fn compute_inverse(opts: &IkOptions, m: usize, ws: &mut IkWorkspace) -> Result<f64> {
+/// Computes ws.jinv (nv × m) for the masked Jacobian ws.ja (first m rows). `extra` is
+/// added to the damping of the damped methods. Returns the damping applied.
+fn compute_inverse(opts: &IkOptions, m: usize, extra: f64, ws: &mut IkWorkspace) -> Result<f64> {
     let nv = ws.nv;
     let ja = ws.ja.rows(0, m);
     let out = ws.jinv.view_mut((0, 0), (nv, m));
+    let with_extra = |d: &Damping, ws: &mut IkWorkspace| -> Result<Damping> {
+        if extra <= 0.0 {
+            return Ok(*d);
+        }
+        Ok(match *d {
+            Damping::Fixed(k) => Damping::Fixed(k + extra),
+            Damping::Adaptive { .. } => {
+                let kk = m.min(nv);
+                let mut s = [0.0; 6];
+                super::inverse::singular_values_into(ws.ja.rows(0, m), &mut ws.inv, &mut s[..kk])?;
+                Damping::Fixed(d.k(s[kk - 1]) + extra)
+            }
+        })
+    };
     match &opts.method {
         IkMethod::Pseudo { tol } => {
             pinv_into(ja, *tol, &mut ws.inv, out)?;
             Ok(0.0)
         }
-        IkMethod::Damped(d) => sr_inverse_into(ja, *d, &mut ws.inv, out),
+        IkMethod::Damped(d) => {
+            let d = with_extra(d, ws)?;
+            let ja = ws.ja.rows(0, m);
+            let out = ws.jinv.view_mut((0, 0), (nv, m));
+            sr_inverse_into(ja, d, &mut ws.inv, out)
+        }
         IkMethod::Weighted { w, damping } => {
+            let d = with_extra(damping, ws)?;
             let side = if w.nrows() == nv { WeightSide::Joint } else { WeightSide::Task };
-            weighted_sr_inverse_into(ja, w.as_view(), side, *damping, &mut ws.inv, out)
+            let ja = ws.ja.rows(0, m);
+            let out = ws.jinv.view_mut((0, 0), (nv, m));
+            weighted_sr_inverse_into(ja, w.as_view(), side, d, &mut ws.inv, out)
         }
     }
 }
@@ -495,30 +531,41 @@ fn compute_step(model: &Model, opts: &IkOptions, ws: &mut IkWorkspace, m: usize,
                 ws.ja.column_mut(c).fill(0.0);
             }
         }
-        damping = match compute_inverse(opts, m, ws) {
+        let extra = opts.error_damping * 0.5 * ws.e[..m].iter().map(|x| x * x).sum::<f64>();
+        damping = match compute_inverse(opts, m, extra, ws) {
             Ok(k) => k,
             Err(Error::Singular(_)) => return Ok(Step::Singular),
             Err(e) => return Err(e),
         };
-        if !(use_secondary && secondary(model, opts, &ws.q, &ws.frozen, &mut ws.dq0)) {
-            ws.dq0.fill(0.0);
-        }
-        // The secondary objective must not swamp the task (its gradient is unbounded at
-        // a joint limit): each entry at most max_step.
-        for v in ws.dq0.iter_mut() {
-            *v = v.clamp(-opts.max_step, opts.max_step);
-        }
-        for r in 0..m {
-            let mut v = opts.gain * ws.e[r];
-            for c in 0..nv {
-                v -= ws.ja[(r, c)] * ws.dq0[c];
+        let sec = use_secondary && secondary(model, opts, &ws.q, &ws.frozen, &mut ws.dq0);
+        // δq = J#(α e) + (I − J⁺J) δq0. The nullspace term uses the exact orthogonal projector
+        // of the pseudo-inverse whatever inverse serves the task: with a damped J#, the notes'
+        // I − J#J is not a projector and would leak δq0 into the task at first order.
+        if sec {
+            // The secondary objective must not swamp the task (its gradient is unbounded at
+            // a joint limit): each entry at most max_step.
+            for v in ws.dq0.iter_mut() {
+                *v = v.clamp(-opts.max_step, opts.max_step);
             }
-            ws.tmp[r] = v;
+            if !matches!(opts.method, IkMethod::Pseudo { .. }) {
+                let ja = ws.ja.rows(0, m);
+                pinv_into(ja, None, &mut ws.inv, ws.jp.view_mut((0, 0), (nv, m)))?;
+            }
+            for r in 0..m {
+                ws.tmp[r] = (0..nv).map(|c| ws.ja[(r, c)] * ws.dq0[c]).sum();
+            }
         }
+        let proj = if matches!(opts.method, IkMethod::Pseudo { .. }) { &ws.jinv } else { &ws.jp };
         for r in 0..nv {
-            let mut v = ws.dq0[r];
+            let mut v = 0.0;
             for k in 0..m {
-                v += ws.jinv[(r, k)] * ws.tmp[k];
+                v += ws.jinv[(r, k)] * opts.gain * ws.e[k];
+            }
+            if sec {
+                v += ws.dq0[r];
+                for k in 0..m {
+                    v -= proj[(r, k)] * ws.tmp[k];
+                }
             }
             ws.dq[r] = if ws.frozen[r] { 0.0 } else { v };
         }

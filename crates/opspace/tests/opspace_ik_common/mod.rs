@@ -1,6 +1,5 @@
-//! Fixtures shared by the opspace_ik_* tests: random matrices of a given rank, and
-//! kinematic chains. The Panda and PUMA 560 here are built from their published DH
-//! tables (kinematics only; unit point masses) until the `io` built-ins are on main.
+//! Fixtures shared by the opspace_ik_* tests: random matrices of a given rank, the
+//! built-in robots, and random kinematic chains.
 #![allow(dead_code)]
 
 use nalgebra::DMatrix;
@@ -74,28 +73,15 @@ fn chain(name: &str, origins: &[Transform], limits: &[(f64, f64)], flange: Trans
     b.build().expect("fixture builds")
 }
 
-/// Franka Emika Panda, Franka's published modified DH (Craig) parameters; "ee" at the flange.
+/// The built-in Franka Emika Panda ("ee" at the flange).
 pub fn panda() -> Model {
-    use std::f64::consts::FRAC_PI_2 as H;
-    // (a_{i-1}, d_i, alpha_{i-1})
-    let rows = [(0.0, 0.333, 0.0), (0.0, 0.0, -H), (0.0, 0.316, H), (0.0825, 0.0, H), (-0.0825, 0.384, -H), (0.0, 0.0, H), (0.088, 0.0, H)];
-    let origins: Vec<Transform> = rows.iter().map(|&(a, d, al)| rx(al).compose(&tx(a)).compose(&tz(d))).collect();
-    let limits = [(-2.8973, 2.8973), (-1.7628, 1.7628), (-2.8973, 2.8973), (-3.0718, -0.0698), (-2.8973, 2.8973), (-0.0175, 3.7525), (-2.8973, 2.8973)];
-    chain("panda", &origins, &limits, tz(0.107))
+    opspace::io::models::load("panda").unwrap()
 }
 
-/// PUMA 560, standard DH parameters and joint limits of Corke's `mdl_puma560`;
-/// "ee" at DH frame 6, which is the wrist centre (d6 = 0).
+/// The built-in PUMA 560 ("ee" = DH frame 6, the wrist centre; joint frames "joint1".."joint6"
+/// at DH frame k−1 with z along joint k's axis).
 pub fn puma560() -> Model {
-    use std::f64::consts::FRAC_PI_2 as H;
-    // (a_i, alpha_i, d_i)
-    let rows = [(0.0, H, 0.0), (0.4318, 0.0, 0.0), (0.0203, -H, 0.15005), (0.0, H, 0.4318), (0.0, -H, 0.0), (0.0, 0.0, 0.0)];
-    let fixed: Vec<Transform> = rows.iter().map(|&(a, al, d)| tz(d).compose(&tx(a)).compose(&rx(al))).collect();
-    let mut origins = vec![Transform::identity()];
-    origins.extend(fixed[..5].iter().copied());
-    let deg = std::f64::consts::PI / 180.0;
-    let limits = [(-160.0, 160.0), (-45.0, 225.0), (-225.0, 45.0), (-110.0, 170.0), (-100.0, 100.0), (-266.0, 266.0)].map(|(a, b)| (a * deg, b * deg));
-    chain("puma560", &origins, &limits, fixed[5])
+    opspace::io::models::load("puma560").unwrap()
 }
 
 /// A random 7-dof chain of revolute joints (seeded): random joint placements
