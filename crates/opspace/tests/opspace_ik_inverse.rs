@@ -249,6 +249,33 @@ fn adaptive_damping_follows_the_smallest_singular_value() {
     assert!((k - expected).abs() < 1e-12, "{k} vs {expected}");
     let (jf, _) = sr_inverse(&j, Damping::Fixed(k)).unwrap();
     assert!((&js - &jf).norm() < 1e-9 * jf.norm());
+    // an offset adds to the rule's damping (one SVD), and equals the Cholesky route with the sum
+    let mut ws = InverseWorkspace::new(6, 7);
+    let mut a = DMatrix::zeros(7, 6);
+    let ka = sr_inverse_offset_into(j.as_view(), rule, 0.05, &mut ws, a.as_view_mut()).unwrap();
+    assert!((ka - (k + 0.05)).abs() < 1e-12);
+    let (b, _) = sr_inverse(&j, Damping::Fixed(k + 0.05)).unwrap();
+    assert!((&a - &b).norm() < 1e-9 * b.norm());
+    assert!(matches!(sr_inverse_offset_into(j.as_view(), rule, -1.0, &mut ws, a.as_view_mut()), Err(Error::InvalidArgument { .. })));
+    // the weighted SR inverse: W = I gives the SR inverse; k = 0 gives the notes' weighted inverses
+    let j = gaussian(&mut rng, 6, 7);
+    let wq = random_spd(&mut rng, 7);
+    let (x, _) = weighted_sr_inverse(&j, &DMatrix::identity(7, 7), WeightSide::Joint, Damping::Fixed(0.01)).unwrap();
+    assert!((&x - sr_inverse(&j, Damping::Fixed(0.01)).unwrap().0).norm() < 1e-10 * x.norm());
+    let (x, _) = weighted_sr_inverse(&j, &wq, WeightSide::Joint, Damping::Fixed(0.0)).unwrap();
+    assert!((&x - weighted_right_inverse(&j, &wq).unwrap()).norm() < 1e-9 * x.norm());
+    let jt = j.transpose();
+    let (x, _) = weighted_sr_inverse(&jt, &wq, WeightSide::Task, Damping::Fixed(0.0)).unwrap();
+    assert!((&x - weighted_left_inverse(&jt, &wq).unwrap()).norm() < 1e-9 * x.norm());
+    // with damping, against the dense closed forms
+    let kk = 0.02;
+    let wi = wq.clone().try_inverse().unwrap();
+    let (x, _) = weighted_sr_inverse(&j, &wq, WeightSide::Joint, Damping::Fixed(kk)).unwrap();
+    let dense = &wi * j.transpose() * (&j * &wi * j.transpose() + DMatrix::identity(6, 6) * kk).try_inverse().unwrap();
+    assert!((&x - &dense).norm() < 1e-9 * dense.norm());
+    let (x, _) = weighted_sr_inverse(&jt, &wq, WeightSide::Task, Damping::Fixed(kk)).unwrap();
+    let dense = (j.clone() * &wi * &jt + DMatrix::identity(6, 6) * kk).try_inverse().unwrap() * &j * &wi;
+    assert!((&x - &dense).norm() < 1e-9 * dense.norm());
     // exactly singular: full damping, bounded
     let j = random_rank(&mut rng, 6, 7, 4);
     let (js, k) = sr_inverse(&j, rule).unwrap();

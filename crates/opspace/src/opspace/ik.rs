@@ -32,7 +32,9 @@
 //!
 //! [`solve_into`] allocates nothing (all buffers are in [`IkWorkspace`]).
 
-use super::inverse::{check_spd_into, pinv_into, sr_inverse_into, weighted_sr_inverse_into, Damping, InverseWorkspace, WeightSide};
+use super::inverse::{
+    check_spd_into, pinv_into, sr_inverse_offset_into, weighted_sr_inverse_offset_into, Damping, InverseWorkspace, WeightSide,
+};
 use super::rotation::{check_rotation, rotation_vector_error};
 use crate::data::Data;
 use crate::error::{check_vector, Error, Result};
@@ -421,37 +423,15 @@ fn compute_inverse(opts: &IkOptions, m: usize, extra: f64, ws: &mut IkWorkspace)
     let nv = ws.nv;
     let ja = ws.ja.rows(0, m);
     let out = ws.jinv.view_mut((0, 0), (nv, m));
-    let with_extra = |d: &Damping, ws: &mut IkWorkspace| -> Result<Damping> {
-        if extra <= 0.0 {
-            return Ok(*d);
-        }
-        Ok(match *d {
-            Damping::Fixed(k) => Damping::Fixed(k + extra),
-            Damping::Adaptive { .. } => {
-                let kk = m.min(nv);
-                let mut s = [0.0; 6];
-                super::inverse::singular_values_into(ws.ja.rows(0, m), &mut ws.inv, &mut s[..kk])?;
-                Damping::Fixed(d.k(s[kk - 1]) + extra)
-            }
-        })
-    };
     match &opts.method {
         IkMethod::Pseudo { tol } => {
             pinv_into(ja, *tol, &mut ws.inv, out)?;
             Ok(0.0)
         }
-        IkMethod::Damped(d) => {
-            let d = with_extra(d, ws)?;
-            let ja = ws.ja.rows(0, m);
-            let out = ws.jinv.view_mut((0, 0), (nv, m));
-            sr_inverse_into(ja, d, &mut ws.inv, out)
-        }
+        IkMethod::Damped(d) => sr_inverse_offset_into(ja, *d, extra, &mut ws.inv, out),
         IkMethod::Weighted { w, damping } => {
-            let d = with_extra(damping, ws)?;
             let side = if w.nrows() == nv { WeightSide::Joint } else { WeightSide::Task };
-            let ja = ws.ja.rows(0, m);
-            let out = ws.jinv.view_mut((0, 0), (nv, m));
-            weighted_sr_inverse_into(ja, w.as_view(), side, d, &mut ws.inv, out)
+            weighted_sr_inverse_offset_into(ja, w.as_view(), side, *damping, extra, &mut ws.inv, out)
         }
     }
 }

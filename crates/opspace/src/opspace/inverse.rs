@@ -696,8 +696,17 @@ pub fn weighted_inverse(a: &DMatrix<f64>, w: &DMatrix<f64>) -> Result<DMatrix<f6
 ///
 /// Reads J; writes `out` (n×m) and the workspace. Returns the damping k applied.
 /// Errors: invalid damping (negative, non-finite, ε ≤ 0), non-finite J, shape.
-pub fn sr_inverse_into(j: MatRef, damping: Damping, ws: &mut InverseWorkspace, mut out: MatMut) -> Result<f64> {
+pub fn sr_inverse_into(j: MatRef, damping: Damping, ws: &mut InverseWorkspace, out: MatMut) -> Result<f64> {
+    sr_inverse_offset_into(j, damping, 0.0, ws, out)
+}
+
+/// [`sr_inverse_into`] with the damping k(σ_min) + `offset` (offset ≥ 0), e.g. an
+/// error-dependent Levenberg–Marquardt term; one decomposition either way.
+pub fn sr_inverse_offset_into(j: MatRef, damping: Damping, offset: f64, ws: &mut InverseWorkspace, mut out: MatMut) -> Result<f64> {
     damping.validate()?;
+    if !offset.is_finite() || offset < 0.0 {
+        return Err(Error::invalid("damping", format!("offset must be finite and non-negative, got {offset}")));
+    }
     let (m, n) = (j.nrows(), j.ncols());
     ws.check(m, n)?;
     check_matrix("J", &j)?;
@@ -707,7 +716,8 @@ pub fn sr_inverse_into(j: MatRef, damping: Damping, ws: &mut InverseWorkspace, m
         return Ok(0.0);
     }
     match damping {
-        Damping::Fixed(k) => {
+        Damping::Fixed(k0) => {
+            let k = k0 + offset;
             let rows = m <= n;
             let s = gram(&j, rows, k, &mut ws.chol);
             let thr = gram_threshold(&ws.chol, s, m.max(n));
@@ -724,7 +734,7 @@ pub fn sr_inverse_into(j: MatRef, damping: Damping, ws: &mut InverseWorkspace, m
             decompose(&j, ws);
             let kk = m.min(n);
             let sigma_min = ws.sigma[kk - 1];
-            let k = damping.k(sigma_min);
+            let k = damping.k(sigma_min) + offset;
             let tol = default_tolerance(m, n, ws.sigma[0]);
             assemble(
                 ws,
@@ -873,7 +883,20 @@ pub enum WeightSide {
 /// Reads J, W; writes `out` (n×m) and the workspace; returns the damping applied.
 /// Errors: W not square of the right size, not symmetric, not positive definite
 /// (`InvalidArgument` on "W"); invalid damping; k = 0 at a rank-deficient J (`Singular`).
-pub fn weighted_sr_inverse_into(j: MatRef, w: MatRef, side: WeightSide, damping: Damping, ws: &mut InverseWorkspace, mut out: MatMut) -> Result<f64> {
+pub fn weighted_sr_inverse_into(j: MatRef, w: MatRef, side: WeightSide, damping: Damping, ws: &mut InverseWorkspace, out: MatMut) -> Result<f64> {
+    weighted_sr_inverse_offset_into(j, w, side, damping, 0.0, ws, out)
+}
+
+/// [`weighted_sr_inverse_into`] with the damping k(σ̃_min) + `offset`.
+pub fn weighted_sr_inverse_offset_into(
+    j: MatRef,
+    w: MatRef,
+    side: WeightSide,
+    damping: Damping,
+    offset: f64,
+    ws: &mut InverseWorkspace,
+    mut out: MatMut,
+) -> Result<f64> {
     let (m, n) = (j.nrows(), j.ncols());
     ws.check(m, n)?;
     check_matrix("J", &j)?;
@@ -921,7 +944,7 @@ pub fn weighted_sr_inverse_into(j: MatRef, w: MatRef, side: WeightSide, damping:
     // SR inverse of J̃ into out; J̃ is moved out of the workspace meanwhile (no allocation)
     let jbuf = std::mem::take(&mut ws.jt);
     let jtil = MatRef::from_slice(&jbuf[..m * n], m, n);
-    let res = sr_inverse_into(jtil, damping, ws, out.as_view_mut());
+    let res = sr_inverse_offset_into(jtil, damping, offset, ws, out.as_view_mut());
     ws.jt = jbuf;
     let k = res?;
     // sr_inverse_into works in ws.chol, so the factor of W in ws.chol_w is intact
