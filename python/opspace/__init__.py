@@ -26,5 +26,7 @@ class Robot(_core.Robot):
 
 
 from . import models  # noqa: E402
+from . import linalg, representations  # noqa: E402
+from ._core import IkResult  # noqa: E402
 
-__all__ = ["Robot", "models", "__version__"] + list(_errors_all)
+__all__ = ["Robot", "models", "linalg", "representations", "IkResult", "__version__"] + list(_errors_all)

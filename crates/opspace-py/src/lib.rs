@@ -2,6 +2,7 @@
 //! exceptions, the GIL. No algorithm lives here.
 
 pub mod convert;
+pub mod ik;
 pub mod io;
 pub mod robot;
 
@@ -13,6 +14,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::ModelHandle>()?;
     m.add_function(wrap_pyfunction!(robot::load_builtin, m)?)?;
     m.add_function(wrap_pyfunction!(robot::builtin_names, m)?)?;
+    ik::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

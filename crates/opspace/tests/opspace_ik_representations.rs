@@ -473,7 +473,8 @@ fn rotation_representations_refuse_bad_input() {
 #[test]
 fn rotation_vector_is_accurate_at_every_angle() {
     let mut rng = Rng::new(38);
-    for angle in [0.0, 1e-14, 1e-9, 1e-5, 0.3, 1.0, 2.0, 2.5, 3.0, 3.14, std::f64::consts::PI - 1e-9, std::f64::consts::PI] {
+    use std::f64::consts::PI;
+    for angle in [0.0, 1e-14, 1e-9, 1e-5, 0.3, 1.0, 2.0, 2.5, 3.0, PI - 1e-3, PI - 1e-9, PI] {
         for _ in 0..20 {
             let axis = random_unit(&mut rng);
             let rd = random_rotation(&mut rng);
@@ -481,7 +482,7 @@ fn rotation_vector_is_accurate_at_every_angle() {
             let v = rotation_vector_error(&r, &rd);
             let expected = axis * angle;
             // at π the axis sign is arbitrary
-            let d = if angle > 3.14 { (v - expected).norm().min((v + expected).norm()) } else { (v - expected).norm() };
+            let d = if angle > PI - 1e-6 { (v - expected).norm().min((v + expected).norm()) } else { (v - expected).norm() };
             assert!(d < 1e-13, "angle {angle}: {v} vs {expected}");
             assert!((exp(&v) * rd - r).norm() < 1e-13);
         }

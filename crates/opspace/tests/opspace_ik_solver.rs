@@ -43,8 +43,8 @@ fn run_targets(model: &Model, frame: &str, count: usize, pose_target: bool, opts
         st.total += 1;
         *st.reasons.entry(r.reason.name()).or_default() += 1;
         // limits always respected
-        for i in 0..model.nq {
-            assert!(q[i] >= model.lower[i] - 1e-12 && q[i] <= model.upper[i] + 1e-12, "q[{i}] = {} outside limits", q[i]);
+        for (i, qi) in q.iter().enumerate() {
+            assert!(*qi >= model.lower[i] - 1e-12 && *qi <= model.upper[i] + 1e-12, "q[{i}] = {qi} outside limits");
         }
         if r.success {
             st.success += 1;

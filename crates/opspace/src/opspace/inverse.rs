@@ -359,6 +359,8 @@ fn cholesky(g: &mut [f64], n: usize, threshold: f64) -> std::result::Result<(), 
         for k in 0..j {
             d -= g[k * n + j] * g[k * n + j];
         }
+        // written so that a NaN pivot fails too
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         if !(d > threshold) {
             return Err((j, d));
         }

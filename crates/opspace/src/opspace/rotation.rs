@@ -22,7 +22,8 @@
 //!   - Z–Y–X roll–pitch–yaw, x_r = (α roll, β pitch, γ yaw), R = Rz(γ) Ry(β) Rx(α) (URDF's rpy,
 //!     [`crate::spatial::rpy`]): E_r⁻¹ = [[cγ cβ, −sγ, 0], [sγ cβ, cγ, 0], [−sβ, 0, 1]],
 //!     E_r = [[cγ/cβ, sγ/cβ, 0], [−sγ, cγ, 0], [cγ sβ/cβ, sγ sβ/cβ, 1]]. Singular at cos β = 0.
-//!   Ė_r = −E_r (d/dt E_r⁻¹) E_r.
+//!
+//!   For the three sets Ė_r = −E_r (d/dt E_r⁻¹) E_r.
 //! * Euler parameters (unit quaternion, scalar first) x_r = λ = (λ0, λ1, λ2, λ3):
 //!   λ̇ = ½ λ̌ ω with the notes' λ̌ = [[−λ1, −λ2, −λ3], [λ0, λ3, −λ2], [−λ3, λ0, λ1], [λ2, −λ1, λ0]].
 //!   That λ̌ is the matrix of ω ↦ (0, ω) ⊗ λ (Hamilton product), i.e. **ω in world
