@@ -27,5 +27,7 @@ class Robot(_core.Robot):
 
 from . import models  # noqa: E402
 from . import control, sim, trajectory  # noqa: E402
+from . import linalg, representations  # noqa: E402
+from ._core import IkResult  # noqa: E402
 
-__all__ = ["Robot", "models", "control", "sim", "trajectory", "__version__"] + list(_errors_all)
+__all__ = ["Robot", "models", "control", "sim", "trajectory", "linalg", "representations", "IkResult", "__version__"] + list(_errors_all)

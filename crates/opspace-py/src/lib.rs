@@ -4,6 +4,7 @@
 pub mod control;
 pub mod convert;
 pub mod dynamics;
+pub mod ik;
 pub mod io;
 pub mod robot;
 
@@ -16,6 +17,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robot::load_builtin, m)?)?;
     m.add_function(wrap_pyfunction!(robot::builtin_names, m)?)?;
     control::register(m)?;
+    ik::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
