@@ -1,33 +1,484 @@
-"""The ``opspace`` command line."""
+"""The ``opspace`` command line.
+
+    opspace info MODEL                 a built-in model name or a URDF path
+    opspace demo [--robot NAME | --urdf PATH --frame NAME] [--duration S]
+                 [--controller NAME] [--out DIR]
+    opspace bench [--robots panda,ur5] [--quick]
+
+Bad input (an unknown robot, a missing URDF, an unknown frame, a bad option)
+gives one line on stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
+import time
+
+import numpy as np
 
 import opspace
 
+#: The closed-loop controllers the demo offers (names given to the simulator).
+CONTROLLERS = {
+    "decoupled": "dynamic decoupling F = Λ̂F* + μ̂ + p̂ tracking the trajectory, posture task in the nullspace",
+    "jt-pd": "Γ = JᵀF with a PD task force and gravity compensation (no decoupling)",
+    "computed-torque": "joint-space computed torque tracking the IK of the trajectory",
+}
+DEFAULT_ROBOT = "panda"
+#: Gains of the demo's task (the ideal response plotted beside the error).
+DEMO_KP, DEMO_KV = 100.0, 20.0
 
-def _load(name):
-    return opspace.models.load(name)
+
+class CliError(Exception):
+    """Bad command-line input: reported as one line, exit code 2."""
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(prog="opspace", description="opspace: robot kinematics, dynamics and control")
-    sub = parser.add_subparsers(dest="command", required=True)
-    p_info = sub.add_parser("info", help="print a model summary")
-    p_info.add_argument("model", help="a built-in model name")
-    p_demo = sub.add_parser("demo", help="run the demo on a built-in robot")
-    p_demo.add_argument("--robot", default="planar_2r")
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (no usage block)."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {_one_line(message)}\n")
+
+
+def _one_line(msg) -> str:
+    return " ".join(str(msg).split())
+
+
+def _positive_seconds(s):
+    try:
+        x = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {s!r}") from None
+    if not math.isfinite(x) or x <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {s!r}")
+    return x
+
+
+# --------------------------------------------------------------------------
+# Loading robots
+# --------------------------------------------------------------------------
+
+def _looks_like_path(s: str) -> bool:
+    return s.lower().endswith((".urdf", ".xml")) or os.sep in s or (os.altsep is not None and os.altsep in s)
+
+
+def load_urdf(path: str):
+    if not os.path.isfile(path):
+        raise CliError(f"no such URDF file: {path}")
+    return opspace.Robot.from_urdf(path)
+
+
+def load_model(spec: str):
+    """A built-in model by name, or a URDF by path."""
+    if os.path.isfile(spec) or _looks_like_path(spec):
+        return load_urdf(spec)
+    return opspace.models.load(spec)
+
+
+def _short_list(names, n=12):
+    names = list(names)
+    s = ", ".join(names[:n])
+    return s + (f", ... ({len(names)} in all)" if len(names) > n else "")
+
+
+def check_frame(robot, frame: str) -> str:
+    if frame not in robot.frame_names:
+        raise CliError(f"unknown frame {frame!r} in robot {robot.name!r} (frames: {_short_list(robot.frame_names)})")
+    return frame
+
+
+def default_frame(robot) -> str:
+    """The task frame of a built-in robot: 'ee' if it has one, else the last link."""
+    names = list(robot.frame_names)
+    for cand in ("ee", "end_effector", "tool0", "panda_hand", "hand"):
+        if cand in names:
+            return cand
+    links = list(getattr(robot, "link_names", []) or names)
+    return links[-1]
+
+
+# --------------------------------------------------------------------------
+# info
+# --------------------------------------------------------------------------
+
+def _joint_q_slices(tree):
+    i = 0
+    out = []
+    for (_, kind, _, _) in tree:
+        n = 7 if kind == "floating" else 1
+        out.append((i, n))
+        i += n
+    return out
+
+
+def info_text(robot) -> str:
+    """The tree, degrees of freedom, masses and frames of a robot, as text."""
+    lines = []
+    base = "floating base" if getattr(robot, "floating_base", False) else "fixed base"
+    lines.append(f"robot {robot.name!r}: nq = {robot.nq}, nv = {robot.nv} ({base}), total mass {robot.total_mass:.4f} kg")
+    tree = list(robot.tree)
+    masses = list(robot.body_masses)
+    lower, upper = np.asarray(robot.lower_limits), np.asarray(robot.upper_limits)
+    slices = _joint_q_slices(tree)
+    children: dict[str, list[int]] = {}
+    for i, (_, _, parent, _) in enumerate(tree):
+        children.setdefault(parent, []).append(i)
+    frames = list(robot.frames)
+    on_body: dict[str, list[str]] = {}
+    for name, kind, body in frames:
+        if kind != "joint":
+            on_body.setdefault(body, []).append(name)
+
+    lines.append("")
+    lines.append(f"tree ({len(tree)} moving joints; body masses include merged fixed links):")
+    roots = [p for p in children if p not in {c for (_, _, _, c) in tree}]
+
+    def body_line(prefix, i):
+        joint, kind, _, child = tree[i]
+        q0, n = slices[i]
+        if n == 1:
+            lo, hi = lower[q0], upper[q0]
+            lim = f" [{lo:.4g}, {hi:.4g}]" if (np.isfinite(lo) or np.isfinite(hi)) else " (unbounded)"
+            qs = f"q[{q0}]"
+        else:
+            lim, qs = "", f"q[{q0}:{q0 + n}]"
+        extra = [f for f in on_body.get(child, []) if f != child]
+        tail = f"  frames: {', '.join(extra)}" if extra else ""
+        lines.append(f"{prefix}{child}  <- {joint} ({kind}, {qs}{lim})  mass {masses[i]:.4f} kg{tail}")
+
+    def walk(link, depth):
+        for i in children.get(link, []):
+            body_line("  " * depth + "- ", i)
+            walk(tree[i][3], depth + 1)
+
+    for r in roots:
+        extra = [f for f in on_body.get(r, []) if f != r]
+        lines.append(f"  {r}" + (f"  frames: {', '.join(extra)}" if extra else ""))
+        walk(r, 2)
+
+    lines.append("")
+    lines.append(f"frames ({len(frames)}):")
+    for name, kind, body in frames:
+        lines.append(f"  {name:<32} {kind:<6} on {body}")
+    return "\n".join(lines)
+
+
+def cmd_info(args) -> int:
+    robot = load_model(args.model)
+    print(info_text(robot))
+    return 0
+
+
+# --------------------------------------------------------------------------
+# demo
+# --------------------------------------------------------------------------
+
+class Progress:
+    """A progress bar on stderr (redrawn in place on a terminal; at quarters
+    otherwise, so logs stay short)."""
+
+    def __init__(self, total: float, label: str = "simulating", stream=None, width: int = 30):
+        self.total = float(total)
+        self.label = label
+        self.stream = stream if stream is not None else sys.stderr
+        self.width = width
+        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self._last = -1
+
+    def __call__(self, t: float):
+        frac = min(max(t / self.total, 0.0), 1.0) if self.total > 0 else 1.0
+        step = int(frac * 100) if self.tty else int(frac * 4) * 25
+        if step == self._last:
+            return
+        self._last = step
+        n = int(round(frac * self.width))
+        bar = "#" * n + "-" * (self.width - n)
+        end = "" if self.tty and frac < 1.0 else "\n"
+        lead = "\r" if self.tty else ""
+        self.stream.write(f"{lead}  {self.label} [{bar}] {100 * frac:5.1f}%  t = {t:.2f} / {self.total:.2f} s{end}")
+        self.stream.flush()
+
+
+def _placeholder_simulate(robot, frame, duration, controller, progress=None, dt=0.002):
+    """PLACEHOLDER until the simulator of engineer ctl lands: no dynamics and
+    no controller. A minimum-jerk joint-space motion between two postures,
+    with the task frame's position from forward kinematics. Its log has no
+    torques and no desired task trajectory, so the demo reports no tracking
+    error for it."""
+    qa = np.asarray(robot.neutral(), dtype=float)
+    lo, hi = np.asarray(robot.lower_limits), np.asarray(robot.upper_limits)
+    qr = np.asarray(robot.random_configuration(seed=1), dtype=float)
+    qb = qa + 0.6 * (qr - qa)
+    qb = np.where(np.isfinite(lo), np.maximum(qb, lo), qb)
+    qb = np.where(np.isfinite(hi), np.minimum(qb, hi), qb)
+    n = int(round(duration / dt)) + 1
+    t = np.linspace(0.0, duration, n)
+    s = t / duration
+    blend = 10 * s**3 - 15 * s**4 + 6 * s**5
+    dblend = (30 * s**2 - 60 * s**3 + 30 * s**4) / duration
+    q = qa + blend[:, None] * (qb - qa)
+    v = dblend[:, None] * (qb - qa)
+    x = np.asarray(robot.frame_pose(q, frame))[:, :3, 3]
+    if progress is not None:
+        for k in range(0, n, max(n // 50, 1)):
+            progress(t[k])
+        progress(t[-1])
+    return {"t": t, "q": q, "v": v, "x": x, "placeholder": True}
+
+
+#: The simulation the demo runs: simulate(robot, frame, duration, controller,
+#: progress) -> log (mapping with t, q, v, tau, x, x_d, ...). Switch this to
+#: the real closed-loop simulator when it lands.
+simulate = _placeholder_simulate
+
+
+def tracking_errors(log):
+    """RMS and max of |x - x_d| over the log, or None if it has no x_d."""
+    from .plots import log_field
+
+    x, xd = log_field(log, "x"), log_field(log, "x_d")
+    if x is None or xd is None:
+        return None
+    e = np.linalg.norm((x - xd).reshape(len(x), -1), axis=1)
+    return float(np.sqrt(np.mean(e**2))), float(np.max(e))
+
+
+def cmd_demo(args) -> int:
+    if args.urdf is not None:
+        if args.frame is None:
+            raise CliError("--urdf needs --frame NAME (the task frame)")
+        robot = load_urdf(args.urdf)
+        frame = check_frame(robot, args.frame)
+        label = args.urdf
+    else:
+        robot = opspace.models.load(args.robot)
+        frame = check_frame(robot, args.frame) if args.frame else default_frame(robot)
+        label = args.robot
+    out = args.out
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as e:
+        raise CliError(f"cannot create the output folder {out}: {e.strerror}") from None
+    try:
+        from . import viewer as _viewer  # noqa: F401  (fail before simulating if meshcat is missing)
+        _viewer._require_meshcat()
+    except ImportError as e:
+        raise CliError(str(e)) from None
+
+    print(f"opspace demo: {label} ({robot.nq} dof), task frame {frame!r}, controller {args.controller!r}, {args.duration:g} s")
+    wall0 = time.perf_counter()
+    log = simulate(robot, frame, args.duration, args.controller, progress=Progress(args.duration))
+    wall = time.perf_counter() - wall0
+    placeholder = bool(log.get("placeholder", False)) if hasattr(log, "get") else False
+
+    from . import plots, viewer
+
+    png = os.path.join(out, "responses.png")
+    html = os.path.join(out, "animation.html")
+    note = "placeholder trajectory: no closed-loop simulation yet" if placeholder else None
+    title = f"{label}: {args.controller}" + (" (PLACEHOLDER: no simulation)" if placeholder else "")
+    plots.plot_log(log, png, kp=DEMO_KP, kv=DEMO_KV, joint_names=list(robot.joint_names), title=title, note=note)
+    viewer.animate(robot, plots.log_field(log, "t"), plots.log_field(log, "q"), out_html=html)
+
+    print("summary:")
+    if placeholder:
+        print("  PLACEHOLDER: the closed-loop simulator is not wired in yet; this is a scripted")
+        print("  joint motion through the plotting and viewing pipeline, not a simulation.")
+    errs = tracking_errors(log)
+    if errs is None:
+        print("  tracking error: n/a (no desired trajectory in the log)")
+    else:
+        print(f"  tracking error: RMS {1e3 * errs[0]:.3f} mm, max {1e3 * errs[1]:.3f} mm")
+    if placeholder:
+        print("  real-time factor: n/a (nothing simulated)")
+    else:
+        print(f"  real-time factor: {args.duration / wall:.1f} (simulated s per wall-clock s)")
+    print(f"  plots: {png}")
+    print(f"  3D animation (self-contained, opens offline): {html} ({os.path.getsize(html) / 1024:.0f} KiB)")
+    return 0
+
+
+# --------------------------------------------------------------------------
+# bench
+# --------------------------------------------------------------------------
+
+def _erd_robots_dir():
+    import sysconfig
+
+    cands = [os.path.join(sysconfig.get_paths()[k], "cmeel.prefix", "share", "example-robot-data", "robots") for k in ("purelib", "platlib")]
+    cands += [os.path.join(p, "cmeel.prefix", "share", "example-robot-data", "robots") for p in sys.path if p]
+    for c in cands:
+        if os.path.isdir(c):
+            return c
+    return None
+
+
+BENCH_URDFS = {
+    "panda": ("panda_description/urdf/panda.urdf", "panda_link8"),
+    "ur5": ("ur_description/urdf/ur5_robot.urdf", "tool0"),
+}
+
+
+class _PinMap:
+    """Maps opspace coordinates to Pinocchio's for the same URDF, joints matched by name."""
+
+    def __init__(self, pin, model, robot):
+        self.model = model
+        self.qmap, self.vidx = [], []
+        for name in robot.joint_names:
+            j = model.joints[model.getJointId(name)]
+            sn = j.shortname()
+            kind = "free" if "FreeFlyer" in sn else ("continuous" if "RUB" in sn else "plain")
+            self.qmap.append((j.idx_q, j.nq, kind))
+            self.vidx += list(range(j.idx_v, j.idx_v + j.nv))
+
+    def q(self, q):
+        out = np.zeros(self.model.nq)
+        i = 0
+        for pq, nq, kind in self.qmap:
+            if kind == "free":
+                p, w = q[i:i + 3], q[i + 3:i + 7]
+                out[pq:pq + 7] = [p[0], p[1], p[2], w[1], w[2], w[3], w[0]]
+                i += 7
+            elif kind == "continuous":
+                out[pq:pq + 2] = [math.cos(q[i]), math.sin(q[i])]
+                i += 1
+            else:
+                out[pq:pq + nq] = q[i:i + nq]
+                i += nq
+        return out
+
+
+def _time_per_call(fn, quick=False):
+    import timeit
+
+    timer = timeit.Timer(fn)
+    n, _ = timer.autorange()
+    if quick:
+        n = max(n // 4, 1)
+    best = min(timer.repeat(repeat=3 if quick else 5, number=n))
+    return best / n
+
+
+def bench_rows(robots=("panda", "ur5"), quick=False):
+    """Per-call times of opspace's and Pinocchio's Python calls on the same
+    model and inputs, with the largest difference of their results."""
+    try:
+        import pinocchio as pin
+    except ImportError:
+        pin = None
+    root = _erd_robots_dir()
+    rows = []
+    for name in robots:
+        if name not in BENCH_URDFS:
+            raise CliError(f"unknown bench robot {name!r} (known: {', '.join(BENCH_URDFS)})")
+        if root is None:
+            raise CliError("example-robot-data is not installed (pip install example-robot-data)")
+        rel, frame = BENCH_URDFS[name]
+        urdf = os.path.join(root, rel)
+        robot = opspace.Robot.from_urdf(urdf)
+        q = np.asarray(robot.random_configuration(seed=3), dtype=float)
+        ops = [
+            ("FK (frame pose)", lambda: robot.frame_pose(q, frame)),
+            ("frame Jacobian", lambda: robot.jacobian(q, frame)),
+        ]
+        pins = [None, None]
+        if pin is not None:
+            m = pin.buildModelFromUrdf(urdf)
+            d = m.createData()
+            pm = _PinMap(pin, m, robot)
+            qp = pm.q(q)
+            fid = m.getFrameId(frame)
+            rf = pin.LOCAL_WORLD_ALIGNED
+
+            def pin_fk():
+                pin.forwardKinematics(m, d, qp)
+                return pin.updateFramePlacement(m, d, fid).homogeneous
+
+            def pin_jac():
+                return pin.computeFrameJacobian(m, d, qp, fid, rf)
+
+            pins = [
+                (pin_fk, lambda a, b: np.abs(a - b).max()),
+                (pin_jac, lambda a, b: np.abs(a - np.asarray(b)[:, pm.vidx]).max()),
+            ]
+        for (label, fo), pp in zip(ops, pins):
+            t_o = _time_per_call(fo, quick)
+            if pp is None:
+                rows.append((name, label, t_o, None, None))
+                continue
+            fp, diff = pp
+            t_p = _time_per_call(fp, quick)
+            rows.append((name, label, t_o, t_p, float(diff(np.asarray(fo()), fp()))))
+    return rows, pin is not None
+
+
+def cmd_bench(args) -> int:
+    robots = [r.strip() for r in args.robots.split(",") if r.strip()]
+    rows, have_pin = bench_rows(robots, quick=args.quick)
+    print("Python per-call times, same model (example-robot-data URDF) and same q, in one run")
+    print(f"{'robot':<7} {'operation':<17} {'opspace [us]':>13} {'pin [us]':>10} {'opspace/pin':>12} {'max |diff|':>11}")
+    for name, label, t_o, t_p, diff in rows:
+        if t_p is None:
+            print(f"{name:<7} {label:<17} {1e6 * t_o:>13.3f} {'-':>10} {'-':>12} {'-':>11}")
+        else:
+            print(f"{name:<7} {label:<17} {1e6 * t_o:>13.3f} {1e6 * t_p:>10.3f} {t_o / t_p:>12.2f} {diff:>11.1e}")
+    if not have_pin:
+        print("(pinocchio is not installed: pip install pin, for the side-by-side columns)")
+    print("rows to come as they land: RNEA, CRBA, ABA, operational-space Λ, a control tick")
+    return 0
+
+
+# --------------------------------------------------------------------------
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="opspace", description="opspace: robot kinematics, dynamics and operational-space control")
+    sub = parser.add_subparsers(dest="command", metavar="{info,demo,bench}")
+    sub.required = True
+
+    p = sub.add_parser("info", help="print a model's tree, degrees of freedom, masses and frames")
+    p.add_argument("model", help="a built-in model name (" + ", ".join(_builtin_names()) + ") or a URDF path")
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("demo", help="closed-loop simulation: plots and a 3D animation (HTML)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--robot", default=DEFAULT_ROBOT, help=f"a built-in robot (default {DEFAULT_ROBOT})")
+    g.add_argument("--urdf", metavar="PATH", help="a URDF file instead of a built-in robot (needs --frame)")
+    p.add_argument("--frame", metavar="NAME", help="the task frame (default for built-ins: the end effector)")
+    p.add_argument("--duration", type=_positive_seconds, default=5.0, metavar="S", help="simulated seconds (default 5)")
+    p.add_argument("--controller", choices=list(CONTROLLERS), default="decoupled",
+                   help="; ".join(f"{k}: {v}" for k, v in CONTROLLERS.items()))
+    p.add_argument("--out", default="opspace-out", metavar="DIR", help="output folder (default opspace-out)")
+    p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("bench", help="time opspace against Pinocchio (if installed), printing ratios")
+    p.add_argument("--robots", default="panda,ur5", help="comma-separated: " + ", ".join(BENCH_URDFS))
+    p.add_argument("--quick", action="store_true", help="fewer repetitions")
+    p.set_defaults(func=cmd_bench)
+    return parser
+
+
+def _builtin_names():
+    try:
+        return list(opspace.models.names())
+    except Exception:  # pragma: no cover
+        return []
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        if args.command == "info":
-            print(_load(args.model))
-        elif args.command == "demo":
-            robot = _load(args.robot)
-            print(robot)
-    except opspace.Error as e:
-        print(f"opspace: error: {e}", file=sys.stderr)
+        return args.func(args)
+    except (CliError, opspace.Error) as e:
+        print(f"opspace {args.command}: error: {_one_line(e)}", file=sys.stderr)
         return 2
-    return 0
+    except KeyboardInterrupt:
+        print("opspace: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -45,6 +45,7 @@ __all__ = [
     "animate",
     "snapshot",
     "kinematic_tree",
+    "infer_kinematic_tree",
     "Body",
     "ROBOT_COLOR",
     "JOINT_COLOR",
@@ -81,12 +82,13 @@ def _require_meshcat():
 class Body:
     """A rigid group of frames: the frames that move together.
 
-    ``joint`` is the moving joint whose motion created the body (``None`` for
-    the root: the frames fixed to the world, or to a floating base),
-    ``frames`` the indices (into ``robot.frame_names``) of its frames,
-    ``parent`` the index of the parent body in the list (``None`` for the
-    root), ``anchor`` the frame at the body's joint (the joint frame), or the
-    body's first frame.
+    ``joint`` is the moving joint whose motion created the body and ``kind``
+    its kind ("revolute", "prismatic", "floating", ...; ``None`` when
+    recovered from poses); both ``None`` for the root (the frames fixed to
+    the world). ``frames`` are indices into ``robot.frame_names``, ``parent``
+    the index of the parent body in the list (``None`` for the root),
+    ``anchor`` the frame at the body's joint (the joint frame), or the body's
+    first frame (-1: the world origin, for an empty root).
     """
 
     index: int
@@ -94,7 +96,41 @@ class Body:
     frames: list[int]
     parent: int | None
     anchor: int
+    kind: str | None = None
     children: list[int] = field(default_factory=list)
+
+
+def kinematic_tree(robot, q=None, h: float = 1e-4, infer: bool = False) -> list[Body]:
+    """The tree of rigid bodies of a robot, the root first, parents before children.
+
+    Read from ``robot.tree`` and ``robot.frames`` when the robot has them
+    (opspace.Robot does); otherwise (or with ``infer=True``) recovered from
+    ``robot.frame_poses`` alone, see :func:`infer_kinematic_tree`."""
+    if infer or not (hasattr(robot, "tree") and hasattr(robot, "frames")):
+        return infer_kinematic_tree(robot, q=q, h=h)
+    names = list(robot.frame_names)
+    frames = list(robot.frames)  # (name, kind, body link or "world")
+    tree = list(robot.tree)  # (joint, kind, parent link, child link)
+    body_of_link = {"world": 0}
+    bodies = [Body(index=0, joint=None, frames=[], parent=None, anchor=-1)]
+    for joint, kind, parent, child in tree:
+        b = Body(index=len(bodies), joint=joint, frames=[], parent=body_of_link[parent], anchor=-1, kind=kind)
+        body_of_link[child] = b.index
+        bodies[b.parent].children.append(b.index)
+        bodies.append(b)
+    joint_frame = {}
+    for i, (name, kind, body) in enumerate(frames):
+        b = bodies[body_of_link[body]]
+        b.frames.append(i)
+        if kind == "joint":
+            joint_frame[(b.index, name)] = i
+    for b in bodies:
+        if b.joint is not None and (b.index, b.joint) in joint_frame:
+            b.anchor = joint_frame[(b.index, b.joint)]
+        elif b.frames:
+            b.anchor = b.frames[0]
+    assert len(names) == len(frames)
+    return bodies
 
 
 def _coordinate_owners(robot) -> list[str | None]:
@@ -110,18 +146,18 @@ def _coordinate_owners(robot) -> list[str | None]:
     return [f"q[{i}]" for i in range(nq)]
 
 
-def kinematic_tree(robot, q=None, h: float = 1e-4) -> list[Body]:
-    """Recover the tree of rigid bodies from ``robot.frame_poses``.
+def infer_kinematic_tree(robot, q=None, h: float = 1e-4) -> list[Body]:
+    """Recover the tree of rigid bodies from ``robot.frame_poses`` alone.
 
     A frame moves with joint j exactly when j is one of its ancestors, so
     perturbing each coordinate of a generic configuration in turn and seeing
     which frame poses change gives, for every frame, the set of its ancestor
     joints. Frames with the same set form one body; the parent of a body is
-    the body whose set is the largest proper subset of its own.
+    the body whose set is the largest proper subset of its own. (A floating
+    base moves every frame: its body is taken as the root.)
 
     Reads ``nq``, ``nv``, ``joint_names``, ``frame_names``,
-    ``random_configuration`` and ``frame_poses``; returns the bodies, the root
-    first, parents before children.
+    ``random_configuration`` and ``frame_poses``.
     """
     if q is None:
         q = np.asarray(robot.random_configuration(seed=12345), dtype=float)
@@ -149,7 +185,6 @@ def kinematic_tree(robot, q=None, h: float = 1e-4) -> list[Body]:
             keys.append(k)
         members[k].append(f)
     if frozenset() not in members:
-        # every frame moves (no frame fixed to the world): an empty root
         members[frozenset()] = []
         keys.append(frozenset())
     keys.sort(key=lambda k: (len(k), min(members[k]) if members[k] else -1))
@@ -159,23 +194,19 @@ def kinematic_tree(robot, q=None, h: float = 1e-4) -> list[Body]:
     index_of: dict[frozenset, int] = {}
     for k in keys:
         parent = None
+        joint = None
         if k:
-            best = None
-            for kp in keys:
-                if kp < k and (best is None or len(kp) > len(best)):
-                    best = kp
+            best = max((kp for kp in keys if kp < k), key=len)
             parent = index_of[best]
             new = k - best
             joint = sorted(new, key=lambda n: owners.index(n) if n in owners else 0)[-1]
-        else:
-            joint = None
         frames = members[k]
         if joint is not None and joint in frame_index and frame_index[joint] in frames:
             anchor = frame_index[joint]
         elif frames:
             anchor = frames[0]
         else:
-            anchor = -1  # an empty root: the world origin
+            anchor = -1
         b = Body(index=len(bodies), joint=joint, frames=frames, parent=parent, anchor=anchor)
         index_of[k] = b.index
         bodies.append(b)
@@ -308,7 +339,8 @@ class RobotScene:
 
         for b in bodies:
             if b.parent is not None:
-                add(bodies[b.parent].anchor, b.anchor)
+                if b.kind != "floating":  # no stick from the world origin to a floating base
+                    add(bodies[b.parent].anchor, b.anchor)
                 if b.anchor >= 0:
                     self.joints.append(b.anchor)
             for f in b.frames:
@@ -562,6 +594,7 @@ class Viewer:
                 vis = meshcat.Visualizer(window=_RecordingWindow())
         self.vis = vis
         self._camera_set = False
+        self.camera_position = None  # world position of the camera, once placed (it looks at the origin)
         self._load()
 
     # -- scene -------------------------------------------------------------
@@ -602,6 +635,7 @@ class Viewer:
         # meshcat's camera sits in a frame turned a quarter turn about x (y up):
         # its (x, y, z) is the world's (x, -z, y)
         self.vis["/Cameras/default/rotated/<object>"].set_property("position", [float(w[0]), float(w[2]), float(-w[1])])
+        self.camera_position = w
         self._camera_set = True
 
     def display(self, q):

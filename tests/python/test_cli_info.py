@@ -1,0 +1,102 @@
+"""`opspace info`, `opspace demo` and `opspace bench`: what they print and write,
+checked against the model, the URDF text and Pinocchio."""
+
+import os
+import re
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+import opspace
+from conftest import erd_urdf
+
+
+def run(*args):
+    r = subprocess.run([sys.executable, "-m", "opspace", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                       text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    return r
+
+
+@pytest.mark.parametrize("name", ["planar_2r", "rp_arm", "puma560", "stanford_arm", "panda"])
+def test_info_of_a_builtin_lists_its_tree_masses_and_frames(name):
+    robot = opspace.models.load(name)
+    out = run("info", name).stdout
+    first = out.splitlines()[0]
+    assert f"nq = {robot.nq}, nv = {robot.nv}" in first
+    assert f"{robot.total_mass:.4f} kg" in first
+    for j, kind, parent, child in robot.tree:
+        line = next(l for l in out.splitlines() if f"<- {j} (" in l)
+        assert line.strip().startswith(f"- {child}") and kind in line
+    masses = [float(m) for m in re.findall(r"<- .*? mass ([0-9.]+) kg", out)]
+    assert np.allclose(masses, robot.body_masses, atol=1e-4)
+    frames_part = out.split("frames (")[1]
+    for f in robot.frame_names:
+        assert re.search(rf"^\s+{re.escape(f)}\s", frames_part, re.M), f
+
+
+def test_info_of_a_urdf_agrees_with_the_urdf_and_pinocchio():
+    import pinocchio as pin
+
+    path = erd_urdf("panda")
+    out = run("info", path).stdout
+    root = ET.parse(path).getroot()
+    urdf_mass = sum(float(m.get("value")) for m in root.iter("mass"))
+    moving = [j.get("name") for j in root.iter("joint") if j.get("type") != "fixed"]
+    model = pin.buildModelFromUrdf(path)
+    first = out.splitlines()[0]
+    assert f"nq = {model.nq}, nv = {model.nv}" in first
+    assert f"total mass {urdf_mass:.4f} kg" in first
+    for j in moving:
+        assert f"<- {j} (" in out
+    # the tree's nesting is the URDF's: each child listed deeper than its parent link
+    depth = {}
+    for line in out.splitlines():
+        m = re.match(r"^(\s*)- (\S+)\s+<- (\S+)", line)
+        if m:
+            depth[m.group(2)] = len(m.group(1))
+    for j in root.iter("joint"):
+        if j.get("type") == "fixed":
+            continue
+        parent, child = j.find("parent").get("link"), j.find("child").get("link")
+        if parent in depth:
+            assert depth[child] > depth[parent]
+    for link in root.iter("link"):
+        assert link.get("name") in out
+
+
+def test_demo_writes_plots_animation_and_summary(tmp_path):
+    out = tmp_path / "o"
+    r = run("demo", "--robot", "planar_2r", "--duration", "0.5", "--out", str(out))
+    s = r.stdout
+    assert "summary:" in s and "tracking error" in s and "real-time factor" in s
+    from PIL import Image
+
+    png = out / "responses.png"
+    img = np.asarray(Image.open(png).convert("L"))
+    assert img.shape[0] > 300 and img.std() > 5
+    html = out / "animation.html"
+    assert html.stat().st_size > 100_000
+    assert str(html) in s
+    # the progress bar went to stderr and reached the end
+    assert "100.0%" in r.stderr
+
+
+def test_demo_with_a_urdf_and_frame(tmp_path):
+    out = tmp_path / "o"
+    run("demo", "--urdf", erd_urdf("ur5"), "--frame", "tool0", "--duration", "0.2", "--out", str(out))
+    assert (out / "responses.png").exists() and (out / "animation.html").exists()
+
+
+def test_bench_agrees_with_pinocchio_and_prints_ratios():
+    out = run("bench", "--quick", "--robots", "panda").stdout
+    rows = [l.split() for l in out.splitlines() if l.startswith("panda")]
+    assert len(rows) == 2
+    for row in rows:
+        t_o, t_p, ratio, diff = (float(x) for x in row[-4:])
+        assert t_o > 0 and t_p > 0
+        assert np.isclose(ratio, t_o / t_p, rtol=0.02)
+        assert diff < 1e-9  # same model, same q: FK and Jacobian agree with Pinocchio
