@@ -25,7 +25,7 @@ CASES = [
     (["info", "missing.urdf"], "no such URDF file"),
     (["info", "BAD"], "line"),  # malformed XML: the loader's message names the line
     (["info"], "model"),
-    ([], "command"),
+    ([], "required"),
     (["frobnicate"], "invalid choice"),
     (["demo", "--robot", "no_such_robot"], "no_such_robot"),
     (["demo", "--urdf", "/no/such/robot.urdf", "--frame", "ee"], "no such URDF file"),

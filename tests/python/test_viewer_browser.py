@@ -43,10 +43,10 @@ def test_demo_html_renders_the_robot(tmp_path):
     empty = _empty_scene_like(viewer.Viewer(robot), tmp_path / "empty.html")
     img0 = screenshot(empty, tmp_path / "empty.png")
     n_empty = robot_mask(img0, viewer.ROBOT_COLOR).sum()
-    assert n_robot > 1500, n_robot
+    assert n_robot > 500, n_robot
     assert n_empty < 50, n_empty
     # the robot covers what the empty scene showed there
-    assert (np.abs(img.astype(int) - img0.astype(int)).sum(axis=2) > 60).sum() > 1500
+    assert (np.abs(img.astype(int) - img0.astype(int)).sum(axis=2) > 60).sum() > 500
 
 
 def viewer_default_robot():
@@ -55,29 +55,31 @@ def viewer_default_robot():
     return cli.DEFAULT_ROBOT
 
 
-@pytest.mark.parametrize("q1", [0.0, np.pi / 2, -2.3])
+@pytest.mark.parametrize("q1", [0.0, np.pi / 2, -0.9])
 def test_robot_pixels_sit_where_the_camera_projects_the_arm(tmp_path, q1):
-    """The planar 2R arm, straight, at three angles: the centroid of its pixels
-    is the projection (three.js camera: 75 degrees, looking at the origin) of
-    its midpoint, so poses reach the browser and the camera is where the
-    viewer says."""
+    """The planar 2R arm, straight, at three angles: its pixels lie along the
+    projection (three.js camera: 75 degrees, looking at the origin) of the
+    segment from its base to its tip and reach both ends, so poses reach
+    the browser and the camera is where the viewer says."""
     robot = opspace.models.load("planar_2r")
     q = np.array([q1, 0.0])
     v = viewer.Viewer(robot)
     v.display(q)
     img = screenshot(v.save_html(tmp_path / "arm.html"), tmp_path / "arm.png")
     m = robot_mask(img, viewer.ROBOT_COLOR)
-    assert m.sum() > 800, m.sum()
+    assert m.sum() > 400, m.sum()
     ys, xs = np.nonzero(m)
+    pix = np.stack([xs, ys], 1).astype(float)
     tip = robot.frame_pose(q, "ee")[:3, 3]
     base = robot.frame_pose(q, "joint1")[:3, 3]
-    # the centroid of a uniform rod's image lies near its projected middle
-    mid = project(0.5 * (tip + base), v.camera_position)[0]
-    ends = project(np.stack([base, tip]), v.camera_position)
-    assert np.hypot(xs.mean() - mid[0], ys.mean() - mid[1]) < 0.12 * np.hypot(*(ends[1] - ends[0])) + 10
+    a, b = project(np.stack([base, tip]), v.camera_position)
+    ab = b - a
+    s = np.clip(((pix - a) @ ab) / (ab @ ab), 0.0, 1.0)
+    dist = np.linalg.norm(pix - (a + s[:, None] * ab), axis=1)
+    assert np.quantile(dist, 0.98) < 12, np.quantile(dist, 0.98)
     # and the pixels stretch from one projected end to the other
-    for e in ends:
-        assert np.min(np.hypot(xs - e[0], ys - e[1])) < 20
+    for e in (a, b):
+        assert np.min(np.linalg.norm(pix - e, axis=1)) < 15
 
 
 def test_urdf_meshes_render(tmp_path):

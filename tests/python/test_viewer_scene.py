@@ -26,11 +26,16 @@ def _by_type(v, typ):
     return [c for c in _commands(v) if c["type"] == typ]
 
 
+def _full(path):
+    """A scene path as recorded: under meshcat's root /meshcat."""
+    return path if path.startswith("/") else "/meshcat/" + path
+
+
 def _world(v, path, q):
     """World placement (4x4, scale applied) of a recorded node: the product of
     the set_transform matrices along its path, as the browser composes them."""
     mats = {c["path"]: np.array(c["matrix"], dtype=float).reshape(4, 4).T for c in _by_type(v, "set_transform")}
-    parts = path.strip("/").split("/")
+    parts = _full(path).strip("/").split("/")
     M = np.eye(4)
     for i in range(1, len(parts) + 1):
         p = "/" + "/".join(parts[:i])
@@ -201,6 +206,7 @@ def test_visual_shapes_are_placed_in_their_frames(tmp_path):
     v.display(q)
     objs = {c["path"]: c["object"] for c in _by_type(v, "set_object")}
     assert len(objs) == len(r.visuals)
+    objs = {p[len("/meshcat/"):]: o for p, o in objs.items()}
     for k, spec in enumerate(r.visuals):
         path = v.scene.visual_path(k)
         M = _world(v, path + "/<object>", q)
