@@ -365,7 +365,8 @@ def _time_per_call(fn, quick=False):
 
 def bench_rows(robots=("panda", "ur5"), quick=False):
     """Per-call times of opspace's and Pinocchio's Python calls on the same
-    model and inputs, with the largest difference of their results."""
+    model and inputs, with the largest difference of their results. Rows for
+    the dynamics appear once the Robot has those methods."""
     try:
         import pinocchio as pin
     except ImportError:
@@ -380,17 +381,33 @@ def bench_rows(robots=("panda", "ur5"), quick=False):
         rel, frame = BENCH_URDFS[name]
         urdf = os.path.join(root, rel)
         robot = opspace.Robot.from_urdf(urdf)
+        rng = np.random.default_rng(3)
         q = np.asarray(robot.random_configuration(seed=3), dtype=float)
+        v, a, tau = (rng.standard_normal(robot.nv) for _ in range(3))
+        # (label, opspace method name, opspace call, pin call, compare(opspace result, pin result))
         ops = [
-            ("FK (frame pose)", lambda: robot.frame_pose(q, frame)),
-            ("frame Jacobian", lambda: robot.jacobian(q, frame)),
+            ("FK (frame pose)", "frame_pose", lambda: robot.frame_pose(q, frame)),
+            ("frame Jacobian", "jacobian", lambda: robot.jacobian(q, frame)),
+            ("RNEA", "inverse_dynamics", lambda: robot.inverse_dynamics(q, v, a)),
+            ("CRBA", "mass_matrix", lambda: robot.mass_matrix(q)),
+            ("ABA", "forward_dynamics", lambda: robot.forward_dynamics(q, v, tau)),
+            ("gravity g(q)", "gravity", lambda: robot.gravity(q)),
         ]
-        pins = [None, None]
+        ops = [o for o in ops if callable(getattr(robot, o[1], None))]
+        pins = {}
         if pin is not None:
             m = pin.buildModelFromUrdf(urdf)
             d = m.createData()
             pm = _PinMap(pin, m, robot)
             qp = pm.q(q)
+            vi = np.asarray(pm.vidx)
+
+            def to_pin(x):
+                out = np.zeros(m.nv)
+                out[vi] = x
+                return out
+
+            vp, ap, taup = to_pin(v), to_pin(a), to_pin(tau)
             fid = m.getFrameId(frame)
             rf = pin.LOCAL_WORLD_ALIGNED
 
@@ -398,21 +415,29 @@ def bench_rows(robots=("panda", "ur5"), quick=False):
                 pin.forwardKinematics(m, d, qp)
                 return pin.updateFramePlacement(m, d, fid).homogeneous
 
-            def pin_jac():
-                return pin.computeFrameJacobian(m, d, qp, fid, rf)
+            def sym(M):
+                M = np.asarray(M)
+                return np.triu(M) + np.triu(M, 1).T
 
-            pins = [
-                (pin_fk, lambda a, b: np.abs(a - b).max()),
-                (pin_jac, lambda a, b: np.abs(a - np.asarray(b)[:, pm.vidx]).max()),
-            ]
-        for (label, fo), pp in zip(ops, pins):
+            def vec(x):
+                return np.asarray(x)[vi]
+
+            pins = {
+                "frame_pose": (pin_fk, lambda o, p: np.abs(o - p).max()),
+                "jacobian": (lambda: pin.computeFrameJacobian(m, d, qp, fid, rf), lambda o, p: np.abs(o - np.asarray(p)[:, vi]).max()),
+                "inverse_dynamics": (lambda: pin.rnea(m, d, qp, vp, ap), lambda o, p: np.abs(o - vec(p)).max()),
+                "mass_matrix": (lambda: pin.crba(m, d, qp), lambda o, p: np.abs(o - sym(p)[np.ix_(vi, vi)]).max()),
+                "forward_dynamics": (lambda: pin.aba(m, d, qp, vp, taup), lambda o, p: np.abs(o - vec(p)).max()),
+                "gravity": (lambda: pin.computeGeneralizedGravity(m, d, qp), lambda o, p: np.abs(o - vec(p)).max()),
+            }
+        for label, meth, fo in ops:
             t_o = _time_per_call(fo, quick)
-            if pp is None:
+            if meth not in pins:
                 rows.append((name, label, t_o, None, None))
                 continue
-            fp, diff = pp
+            fp, diff = pins[meth]
             t_p = _time_per_call(fp, quick)
-            rows.append((name, label, t_o, t_p, float(diff(np.asarray(fo()), fp()))))
+            rows.append((name, label, t_o, t_p, float(diff(np.asarray(fo()), np.array(fp())))))
     return rows, pin is not None
 
 
@@ -428,7 +453,9 @@ def cmd_bench(args) -> int:
             print(f"{name:<7} {label:<17} {1e6 * t_o:>13.3f} {1e6 * t_p:>10.3f} {t_o / t_p:>12.2f} {diff:>11.1e}")
     if not have_pin:
         print("(pinocchio is not installed: pip install pin, for the side-by-side columns)")
-    print("rows to come as they land: RNEA, CRBA, ABA, operational-space Λ, a control tick")
+    have = {label for (_, label, _, _, _) in rows}
+    todo = [x for x in ("RNEA", "CRBA", "ABA", "gravity g(q)") if x not in have] + ["operational-space Λ", "a control tick"]
+    print("rows to come as they land in the Python API: " + ", ".join(todo))
     return 0
 
 

@@ -64,8 +64,12 @@ _ROOT = "opspace"
 
 def _require_meshcat():
     try:
-        import meshcat  # noqa: F401
-        import meshcat.geometry  # noqa: F401
+        with warnings.catch_warnings():
+            # meshcat 0.3 imports zmq.eventloop.ioloop, deprecated by pyzmq
+            warnings.simplefilter("ignore", DeprecationWarning)
+            import meshcat  # noqa: F401
+            import meshcat.geometry  # noqa: F401
+            import meshcat.servers.zmqserver  # noqa: F401
     except ImportError as e:  # pragma: no cover - exercised only without the extra
         raise ImportError(
             "the opspace viewer needs meshcat: pip install 'opspace[viewer]' (or pip install meshcat)"
@@ -308,6 +312,8 @@ class RobotScene:
         origins = self._P0[:, :3, 3]
         span = float(np.max(np.linalg.norm(origins - origins[0], axis=1))) if len(origins) else 1.0
         self.span = max(span, 0.1)
+        # points bounding each visual, in its frame, for placing the camera
+        self._bounds = [(v.frame, _visual_points(v)) for v in self.visuals]
 
     def _build_skeleton(self):
         bodies = kinematic_tree(self.robot)
@@ -388,13 +394,81 @@ class RobotScene:
         return f"{self.frame_path(v.frame)}/visual{k}"
 
     def extent(self, Q) -> float:
-        """Largest distance of any frame origin from the world origin over the
-        configurations Q (rows), for placing the camera."""
+        """The largest distance from the world origin of any frame origin or
+        visual (its vertices, or its box) over the configurations Q (rows),
+        for placing the camera."""
         r = 0.0
         for q in np.atleast_2d(np.asarray(Q, dtype=float)):
             P = self.poses(q)
             r = max(r, float(np.max(np.linalg.norm(P[:, :3, 3], axis=1))))
+            for f, pts in getattr(self, "_bounds", ()):
+                if len(pts):
+                    w = pts @ P[f, :3, :3].T + P[f, :3, 3]
+                    r = max(r, float(np.max(np.linalg.norm(w, axis=1))))
         return max(r, self.span, 0.3)
+
+
+def _visual_points(v: "_Visual") -> np.ndarray:
+    """Points (in the visual's frame) that bound a visual: its vertices (up to
+    a few hundred) or the corners of its box; empty if unknown."""
+    s = v.spec
+    try:
+        if v.kind == "box":
+            h = 0.5 * np.asarray(s["size"], dtype=float)
+            pts = np.array([[x, y, z] for x in (-h[0], h[0]) for y in (-h[1], h[1]) for z in (-h[2], h[2])])
+        elif v.kind == "sphere":
+            r = float(s["radius"])
+            pts = r * np.vstack([np.eye(3), -np.eye(3)])
+        elif v.kind == "cylinder":
+            # meshcat's cylinder: axis y (the origin already turns it to the URDF's z)
+            r, h = float(s["radius"]), 0.5 * float(s["length"])
+            pts = np.array([[x, y, z] for x in (-r, r) for y in (-h, h) for z in (-r, r)])
+        elif v.kind == "mesh":
+            pts = _mesh_points(s.get("path") or s.get("filename") or "")
+            if pts is None or len(pts) == 0:
+                return np.zeros((0, 3))
+            if len(pts) > 400:
+                pts = pts[np.linspace(0, len(pts) - 1, 400).astype(int)]
+        else:
+            return np.zeros((0, 3))
+    except Exception:  # a bound for the camera only: never fail the scene for it
+        return np.zeros((0, 3))
+    return pts @ v.local[:3, :3].T + v.local[:3, 3]
+
+
+def _mesh_points(path):
+    """Vertices of an STL, OBJ or DAE file (DAE in metres, by its <unit>), or None."""
+    if not os.path.isfile(path):
+        return None
+    ext = os.path.splitext(path)[1].lower()
+    if ext == ".stl":
+        with open(path, "rb") as f:
+            data = f.read()
+        if len(data) >= 84:
+            n = int(np.frombuffer(data, dtype="<u4", count=1, offset=80)[0])
+            if 84 + 50 * n == len(data):
+                rec = np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")])
+                return np.frombuffer(data, dtype=rec, count=n, offset=84)["v"].reshape(-1, 3).astype(float)
+        text = data.decode("ascii", errors="replace")
+        return np.array([[float(x) for x in ln.split()[1:4]] for ln in text.splitlines() if ln.strip().startswith("vertex")])
+    if ext == ".obj":
+        with open(path, "r", encoding="utf-8", errors="replace") as f:
+            return np.array([[float(x) for x in ln.split()[1:4]] for ln in f if ln.startswith("v ")])
+    if ext == ".dae":
+        import xml.etree.ElementTree as ET
+
+        root = ET.parse(path).getroot()
+        unit = 1.0
+        pts = []
+        for el in root.iter():
+            tag = el.tag.rsplit("}", 1)[-1]
+            if tag == "unit" and el.get("meter"):
+                unit = float(el.get("meter"))
+            elif tag == "float_array" and "position" in (el.get("id") or "").lower() and el.text:
+                a = np.array(el.text.split(), dtype=float)
+                pts.append(a[: len(a) // 3 * 3].reshape(-1, 3))
+        return unit * np.concatenate(pts) if pts else None
+    return None
 
 
 def _safe(name: str) -> str:

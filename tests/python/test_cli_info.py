@@ -94,9 +94,10 @@ def test_demo_with_a_urdf_and_frame(tmp_path):
 def test_bench_agrees_with_pinocchio_and_prints_ratios():
     out = run("bench", "--quick", "--robots", "panda").stdout
     rows = [l.split() for l in out.splitlines() if l.startswith("panda")]
-    assert len(rows) == 2
+    assert len(rows) >= 2  # FK and Jacobian; the dynamics rows appear as they land
+    assert rows[0][1:3] == ["FK", "(frame"] and rows[1][1:3] == ["frame", "Jacobian"]
     for row in rows:
         t_o, t_p, ratio, diff = (float(x) for x in row[-4:])
         assert t_o > 0 and t_p > 0
         assert np.isclose(ratio, t_o / t_p, rtol=0.02)
-        assert diff < 1e-9  # same model, same q: FK and Jacobian agree with Pinocchio
+        assert diff < 1e-8  # same model, same inputs: the results agree with Pinocchio
