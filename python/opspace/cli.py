@@ -65,16 +65,18 @@ def _looks_like_path(s: str) -> bool:
     return s.lower().endswith((".urdf", ".xml")) or os.sep in s or (os.altsep is not None and os.altsep in s)
 
 
-def load_urdf(path: str):
+def load_urdf(path: str, floating_base: bool = False):
     if not os.path.isfile(path):
         raise CliError(f"no such URDF file: {path}")
-    return opspace.Robot.from_urdf(path)
+    return opspace.Robot.from_urdf(path, floating_base=floating_base)
 
 
-def load_model(spec: str):
+def load_model(spec: str, floating_base: bool = False):
     """A built-in model by name, or a URDF by path."""
     if os.path.isfile(spec) or _looks_like_path(spec):
-        return load_urdf(spec)
+        return load_urdf(spec, floating_base)
+    if floating_base:
+        raise CliError("--floating-base applies to a URDF, not to a built-in model")
     return opspace.models.load(spec)
 
 
@@ -167,7 +169,7 @@ def info_text(robot) -> str:
 
 
 def cmd_info(args) -> int:
-    robot = load_model(args.model)
+    robot = load_model(args.model, args.floating_base)
     print(info_text(robot))
     return 0
 
@@ -202,7 +204,7 @@ class Progress:
         self.stream.flush()
 
 
-def _placeholder_simulate(robot, frame, duration, controller, progress=None, dt=0.002):
+def _placeholder_simulate(robot, frame, duration, controller, kp, kv, progress=None, dt=0.002):
     """PLACEHOLDER until the simulator of engineer ctl lands: no dynamics and
     no controller. A minimum-jerk joint-space motion between two postures,
     with the task frame's position from forward kinematics. Its log has no
@@ -229,9 +231,13 @@ def _placeholder_simulate(robot, frame, duration, controller, progress=None, dt=
     return {"t": t, "q": q, "v": v, "x": x, "placeholder": True}
 
 
-#: The simulation the demo runs: simulate(robot, frame, duration, controller,
-#: progress) -> log (mapping with t, q, v, tau, x, x_d, ...). Switch this to
-#: the real closed-loop simulator when it lands.
+#: The simulation the demo runs; switch this to the real closed-loop simulator
+#: when it lands. simulate(robot, frame, duration, controller, kp, kv,
+#: progress=callable(t)) -> log: a mapping with arrays t (N,), q (N, nq),
+#: v (N, nv), tau (N, nv), x and x_d (N, 3: the task frame's position and its
+#: desired value), optionally contact_force; the task gains kp, kv are those of
+#: the ideal response ε̈ + kv ε̇ + kp ε = 0 drawn beside the error. A log with
+#: "placeholder": True is reported as such.
 simulate = _placeholder_simulate
 
 
@@ -250,10 +256,12 @@ def cmd_demo(args) -> int:
     if args.urdf is not None:
         if args.frame is None:
             raise CliError("--urdf needs --frame NAME (the task frame)")
-        robot = load_urdf(args.urdf)
+        robot = load_urdf(args.urdf, args.floating_base)
         frame = check_frame(robot, args.frame)
         label = args.urdf
     else:
+        if args.floating_base:
+            raise CliError("--floating-base applies to --urdf, not to a built-in robot")
         robot = opspace.models.load(args.robot)
         frame = check_frame(robot, args.frame) if args.frame else default_frame(robot)
         label = args.robot
@@ -270,7 +278,7 @@ def cmd_demo(args) -> int:
 
     print(f"opspace demo: {label} ({robot.nq} dof), task frame {frame!r}, controller {args.controller!r}, {args.duration:g} s")
     wall0 = time.perf_counter()
-    log = simulate(robot, frame, args.duration, args.controller, progress=Progress(args.duration))
+    log = simulate(robot, frame, args.duration, args.controller, DEMO_KP, DEMO_KV, progress=Progress(args.duration))
     wall = time.perf_counter() - wall0
     placeholder = bool(log.get("placeholder", False)) if hasattr(log, "get") else False
 
@@ -468,6 +476,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("info", help="print a model's tree, degrees of freedom, masses and frames")
     p.add_argument("model", help="a built-in model name (" + ", ".join(_builtin_names()) + ") or a URDF path")
+    p.add_argument("--floating-base", action="store_true", help="load the URDF with a floating base")
     p.set_defaults(func=cmd_info)
 
     p = sub.add_parser("demo", help="closed-loop simulation: plots and a 3D animation (HTML)")
@@ -475,6 +484,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--robot", default=DEFAULT_ROBOT, help=f"a built-in robot (default {DEFAULT_ROBOT})")
     g.add_argument("--urdf", metavar="PATH", help="a URDF file instead of a built-in robot (needs --frame)")
     p.add_argument("--frame", metavar="NAME", help="the task frame (default for built-ins: the end effector)")
+    p.add_argument("--floating-base", action="store_true", help="load the URDF with a floating base")
     p.add_argument("--duration", type=_positive_seconds, default=5.0, metavar="S", help="simulated seconds (default 5)")
     p.add_argument("--controller", choices=list(CONTROLLERS), default="decoupled",
                    help="; ".join(f"{k}: {v}" for k, v in CONTROLLERS.items()))

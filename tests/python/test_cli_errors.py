@@ -39,6 +39,8 @@ CASES = [
     (["demo", "--controller", "magic"], "invalid choice"),
     (["demo", "--bogus"], "unrecognized arguments"),
     (["bench", "--robots", "r2d2"], "r2d2"),
+    (["info", "panda", "--floating-base"], "floating"),
+    (["demo", "--robot", "panda", "--floating-base"], "floating"),
 ]
 
 

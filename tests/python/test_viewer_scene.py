@@ -89,6 +89,29 @@ def test_tree_from_poses_agrees_with_the_model_tree(model):
     assert {b.joint for b in exact} == {b.joint for b in inferred} == set(robot.joint_names) | {None}
 
 
+def test_tree_from_poses_of_a_floating_base_robot():
+    """With a floating base (Solo12) the base moves every frame, so the
+    recovered tree takes the base body as its root: the same tree with the
+    world and the base merged."""
+    robot = opspace.Robot.from_urdf(erd_urdf("solo12"), floating_base=True)
+    names = list(robot.frame_names)
+    exact = viewer.kinematic_tree(robot)
+    inferred = viewer.infer_kinematic_tree(robot)
+    assert len(inferred) == len(exact) - 1
+    base = next(b for b in exact if b.kind == "floating")
+    root_frames = {names[f] for f in exact[0].frames + base.frames}
+    assert {names[f] for f in inferred[0].frames} == root_frames
+    ex = {k: v for k, v in _structure(exact, names).items() if k and "root_joint" not in k}
+    inf = _structure(inferred, names)
+    for k, par in ex.items():
+        assert k in inf
+        want = inf[k]
+        assert par == want or (par is not None and "root_joint" in par and want == frozenset(root_frames))
+    # the skeleton has no stick from the world origin to the floating base
+    sc = viewer.RobotScene(robot, style="skeleton")
+    assert sc.segments and all(a >= 0 and b >= 0 for a, b in sc.segments)
+
+
 # ---------------------------------------------------------------------------
 # skeleton
 
