@@ -381,7 +381,8 @@ class RobotScene:
         return out
 
     def frame_path(self, f: int) -> str:
-        return f"{_ROOT}/frames/{_safe(self.frame_names[f])}"
+        # the index keeps two names that sanitise alike ("a/b", "a_b") apart
+        return f"{_ROOT}/frames/{f}_{_safe(self.frame_names[f])}"
 
     def segment_path(self, k: int) -> str:
         return f"{_ROOT}/skeleton/link{k}"
