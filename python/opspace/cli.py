@@ -21,11 +21,11 @@ import numpy as np
 
 import opspace
 
-#: The closed-loop controllers the demo offers (names given to the simulator).
+#: The closed-loop controllers the demo offers.
 CONTROLLERS = {
     "decoupled": "dynamic decoupling F = Λ̂F* + μ̂ + p̂ tracking the trajectory, posture task in the nullspace",
-    "jt-pd": "Γ = JᵀF with a PD task force and gravity compensation (no decoupling)",
-    "computed-torque": "joint-space computed torque tracking the IK of the trajectory",
+    "saturated": "dynamic decoupling to the goal with velocity saturation (|ẋ| ≤ 0.25 m/s), posture in the nullspace",
+    "jt-pd": "Γ = JᵀF, F = −kp(x − x_g) − kv ẋ + p̂ to the goal (no decoupling)",
 }
 DEFAULT_ROBOT = "panda"
 #: Gains of the demo's task (the ideal response plotted beside the error).
@@ -204,52 +204,132 @@ class Progress:
         self.stream.flush()
 
 
-def _placeholder_simulate(robot, frame, duration, controller, kp, kv, progress=None, dt=0.002):
-    """PLACEHOLDER until the simulator of engineer ctl lands: no dynamics and
-    no controller. A minimum-jerk joint-space motion between two postures,
-    with the task frame's position from forward kinematics. Its log has no
-    torques and no desired task trajectory, so the demo reports no tracking
-    error for it."""
-    qa = np.asarray(robot.neutral(), dtype=float)
+def _task_rows(robot, frame, q):
+    """The world position rows (x, y, z = 0, 1, 2) the robot can move its task
+    frame along at q (a planar arm has two), at most nv of them."""
+    Jv = np.asarray(robot.jacobian(q, frame))[:3]
+    norms = np.linalg.norm(Jv, axis=1)
+    rows = [i for i in range(3) if norms[i] > 1e-6 * max(norms.max(), 1e-300)]
+    if len(rows) > robot.nv:
+        rows = sorted(sorted(rows, key=lambda i: -norms[i])[: robot.nv])
+    if not rows:
+        raise CliError(f"frame {frame!r} does not move with the joints of {robot.name!r}")
+    return rows
+
+
+def _start_configuration(robot, frame):
+    """Where the demo starts: the middle of the joint limits (the neutral
+    configuration where a joint has none), unless the task is near a
+    singularity there; then the best of a few seeded configurations."""
     lo, hi = np.asarray(robot.lower_limits), np.asarray(robot.upper_limits)
-    qr = np.asarray(robot.random_configuration(seed=1), dtype=float)
-    qb = qa + 0.6 * (qr - qa)
-    qb = np.where(np.isfinite(lo), np.maximum(qb, lo), qb)
-    qb = np.where(np.isfinite(hi), np.minimum(qb, hi), qb)
-    n = int(round(duration / dt)) + 1
-    t = np.linspace(0.0, duration, n)
-    s = t / duration
-    blend = 10 * s**3 - 15 * s**4 + 6 * s**5
-    dblend = (30 * s**2 - 60 * s**3 + 30 * s**4) / duration
-    q = qa + blend[:, None] * (qb - qa)
-    v = dblend[:, None] * (qb - qa)
-    x = np.asarray(robot.frame_pose(q, frame))[:, :3, 3]
-    if progress is not None:
-        for k in range(0, n, max(n // 50, 1)):
-            progress(t[k])
-        progress(t[-1])
-    return {"t": t, "q": q, "v": v, "x": x, "placeholder": True}
+    q_mid = np.asarray(robot.neutral(), dtype=float).copy()
+    both = np.isfinite(lo) & np.isfinite(hi)
+    if robot.nq == robot.nv:  # no quaternion to keep unit
+        q_mid[both] = 0.5 * (lo[both] + hi[both])
+    rows = _task_rows(robot, frame, robot.random_configuration(seed=11))
+
+    def manipulability(q):
+        J = np.asarray(robot.jacobian(q, frame))[rows]
+        return float(np.sqrt(max(np.linalg.det(J @ J.T), 0.0)))
+
+    cands = [q_mid] + [np.asarray(robot.random_configuration(seed=s), dtype=float) for s in range(1, 9)]
+    if robot.nq == robot.nv:
+        cands[1:] = [q_mid + 0.5 * (c - q_mid) for c in cands[1:]]
+    w = [manipulability(c) for c in cands]
+    q0 = q_mid if w[0] >= 0.3 * max(w) else cands[int(np.argmax(w))]
+    return q0, rows
 
 
-#: The simulation the demo runs; switch this to the real closed-loop simulator
-#: when it lands. simulate(robot, frame, duration, controller, kp, kv,
-#: progress=callable(t)) -> log: a mapping with arrays t (N,), q (N, nq),
-#: v (N, nv), tau (N, nv), x and x_d (N, 3: the task frame's position and its
-#: desired value), optionally contact_force; the task gains kp, kv are those of
-#: the ideal response ε̈ + kv ε̇ + kp ε = 0 drawn beside the error. A log with
-#: "placeholder": True is reported as such.
-simulate = _placeholder_simulate
+def demo_setup(robot, frame, duration, controller, kp, kv):
+    """The demo's controller and start: the task frame's position starts
+    off its desired trajectory by a few centimetres (so the error shows the
+    closed-loop response), then follows a minimum-jerk move. Returns
+    (controller, q0, rows, goal)."""
+    from . import control, trajectory
+
+    q0, rows = _start_configuration(robot, frame)
+    x0 = np.asarray(robot.frame_pose(q0, frame))[:3, 3][rows]
+    origins = np.asarray(robot.frame_poses(q0))[:, :3, 3]
+    size = max(float(np.max(np.linalg.norm(origins - origins[0], axis=1))), 0.2)
+    direction = np.array([1.0, 1.0, -0.6])[rows]
+    direction /= np.linalg.norm(direction)
+    offset = -0.04 * size * np.array([1.0, -0.5, 0.8])[rows]
+    start = x0 - offset  # x(0) − x_d(0) = offset
+    goal = start + 0.12 * size * direction
+    tr = trajectory.min_jerk(start, goal, 0.55 * duration, t0=0.2 * duration)
+    posture = control.posture(q=q0, kp=10.0, kv=5.0)
+    if controller == "decoupled":
+        task = control.task(frame, rows=rows, trajectory=tr, law="tracking", kp=kp, kv=kv)
+        c = control.operational_space(robot, [task], posture=posture)
+    elif controller == "saturated":
+        task = control.task(frame, rows=rows, goal=goal, law="velocity_saturation", kp=kp, kv=kv, v_max=0.25,
+                            w_max=1.0)  # w_max unused (no orientation rows); left out it is inf, which the binding refuses
+        c = control.operational_space(robot, [task], posture=posture)
+    elif controller == "jt-pd":
+        c = control.task_pd(robot, control.task(frame, rows=rows, goal=goal, kp=kp, kv=kv))
+    else:  # argparse has checked the name
+        raise CliError(f"unknown controller {controller!r}")
+    return c, q0, rows, goal
 
 
-def tracking_errors(log):
-    """RMS and max of |x - x_d| over the log, or None if it has no x_d."""
-    from .plots import log_field
+def run_simulation(robot, frame, duration, controller, kp, kv, progress=None, dt=1e-3):
+    """The demo's closed-loop simulation (opspace.sim, RK4 at 1 kHz, the robot
+    as its own model estimate), run in slices so that ``progress(t)`` can be
+    called between them. Returns a dict log (t, q, v, tau, x, x_d,
+    contact_force, rows, wall: seconds spent simulating)."""
+    from . import sim
 
-    x, xd = log_field(log, "x"), log_field(log, "x_d")
+    c, q0, rows, goal = demo_setup(robot, frame, duration, controller, kp, kv)
+    n_total = int(round(duration / dt))
+    n_slice = max(n_total // 50, 10)
+    parts = []
+    q, v, t0 = np.asarray(q0, dtype=float), np.zeros(robot.nv), 0.0
+    done = 0
+    wall = 0.0
+    while done < n_total:
+        n = min(n_slice, n_total - done)
+        w0 = time.perf_counter()
+        # one step more than kept: its first row is the state that starts the next slice
+        log = sim.simulate(robot, c, q, (n + 1) * dt, v0=v, dt=dt, t0=t0)
+        wall += time.perf_counter() - w0
+        part = {k: np.asarray(getattr(log, k)) for k in ("t", "q", "v", "tau", "x", "x_d", "contact_force")}
+        q, v, t0 = part["q"][n].copy(), part["v"][n].copy(), float(part["t"][n])
+        parts.append({k: a[:n] for k, a in part.items()})
+        done += n
+        if progress is not None:
+            progress(done * dt)
+    out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    if out["contact_force"].size == 0:
+        del out["contact_force"]
+    out.update(rows=rows, goal=goal, wall=wall)
+    return out
+
+
+#: The simulation the demo runs: simulate(robot, frame, duration, controller,
+#: kp, kv, progress=callable(t)) -> log, a mapping with arrays t (N,), q (N, nq),
+#: v (N, nv), tau (N, nv), x and x_d (N, rows: the task frame's position rows
+#: and their desired values), optionally contact_force, and ``wall`` (seconds
+#: spent simulating). kp, kv are the task gains, those of the ideal response
+#: ε̈ + kv ε̇ + kp ε = 0 drawn beside the error.
+simulate = run_simulation
+
+
+def tracking_errors(log, kp=DEMO_KP, kv=DEMO_KV):
+    """(RMS, max, largest departure from the ideal response from the same
+    start (None if the log is too short), initial value) of |x − x_d| over the
+    log; None if the log has no x_d."""
+    from .plots import ideal_response, log_field
+
+    x, xd, t = log_field(log, "x"), log_field(log, "x_d"), log_field(log, "t")
     if x is None or xd is None:
         return None
-    e = np.linalg.norm((x - xd).reshape(len(x), -1), axis=1)
-    return float(np.sqrt(np.mean(e**2))), float(np.max(e))
+    err = (x - xd).reshape(len(x), -1)
+    e = np.linalg.norm(err, axis=1)
+    dev = None
+    if len(t) > 1:
+        ideal = ideal_response(t, kp, kv, err[0], (err[1] - err[0]) / (t[1] - t[0]))
+        dev = float(np.max(np.linalg.norm(err - ideal, axis=1)))
+    return float(np.sqrt(np.mean(e**2))), float(np.max(e)), dev, float(e[0])
 
 
 def cmd_demo(args) -> int:
@@ -258,55 +338,76 @@ def cmd_demo(args) -> int:
             raise CliError("--urdf needs --frame NAME (the task frame)")
         robot = load_urdf(args.urdf, args.floating_base)
         frame = check_frame(robot, args.frame)
-        label = args.urdf
+        label = os.path.basename(args.urdf)
     else:
         if args.floating_base:
             raise CliError("--floating-base applies to --urdf, not to a built-in robot")
         robot = opspace.models.load(args.robot)
         frame = check_frame(robot, args.frame) if args.frame else default_frame(robot)
         label = args.robot
+    if robot.floating_base:
+        raise CliError("the demo drives fixed-base arms; load the URDF without --floating-base")
     out = args.out
     try:
         os.makedirs(out, exist_ok=True)
     except OSError as e:
         raise CliError(f"cannot create the output folder {out}: {e.strerror}") from None
     try:
-        from . import viewer as _viewer  # noqa: F401  (fail before simulating if meshcat is missing)
+        from . import viewer as _viewer
+
         _viewer._require_meshcat()
     except ImportError as e:
         raise CliError(str(e)) from None
 
-    print(f"opspace demo: {label} ({robot.nq} dof), task frame {frame!r}, controller {args.controller!r}, {args.duration:g} s")
+    print(f"opspace demo: {label} ({robot.nv} dof), task frame {frame!r}, controller {args.controller!r} "
+          f"({CONTROLLERS[args.controller]}), {args.duration:g} s at 1 kHz")
     wall0 = time.perf_counter()
     log = simulate(robot, frame, args.duration, args.controller, DEMO_KP, DEMO_KV, progress=Progress(args.duration))
-    wall = time.perf_counter() - wall0
-    placeholder = bool(log.get("placeholder", False)) if hasattr(log, "get") else False
+    wall = float(log.get("wall", time.perf_counter() - wall0)) if hasattr(log, "get") else time.perf_counter() - wall0
 
     from . import plots, viewer
 
     png = os.path.join(out, "responses.png")
     html = os.path.join(out, "animation.html")
-    note = "placeholder trajectory: no closed-loop simulation yet" if placeholder else None
-    title = f"{label}: {args.controller}" + (" (PLACEHOLDER: no simulation)" if placeholder else "")
-    plots.plot_log(log, png, kp=DEMO_KP, kv=DEMO_KV, joint_names=list(robot.joint_names), title=title, note=note)
-    viewer.animate(robot, plots.log_field(log, "t"), plots.log_field(log, "q"), out_html=html)
+    csv = os.path.join(out, "log.csv")
+    t = plots.log_field(log, "t")
+    rows = list(log.get("rows", range(3))) if hasattr(log, "get") else [0, 1, 2]
+    axes = "".join("xyz"[i] for i in rows)
+    title = f"{label}: {args.controller}, task frame {frame} ({axes}), k_p = {DEMO_KP:g}, k_v = {DEMO_KV:g}"
+    plots.plot_log(log, png, kp=DEMO_KP, kv=DEMO_KV, joint_names=list(robot.joint_names), title=title, task_labels=list(axes))
+    viewer.animate(robot, t, plots.log_field(log, "q"), out_html=html)
+    _write_csv(csv, log, robot, axes)
 
     print("summary:")
-    if placeholder:
-        print("  PLACEHOLDER: the closed-loop simulator is not wired in yet; this is a scripted")
-        print("  joint motion through the plotting and viewing pipeline, not a simulation.")
     errs = tracking_errors(log)
     if errs is None:
         print("  tracking error: n/a (no desired trajectory in the log)")
     else:
-        print(f"  tracking error: RMS {1e3 * errs[0]:.3f} mm, max {1e3 * errs[1]:.3f} mm")
-    if placeholder:
-        print("  real-time factor: n/a (nothing simulated)")
-    else:
-        print(f"  real-time factor: {args.duration / wall:.1f} (simulated s per wall-clock s)")
+        rms, mx, dev, e0 = errs
+        print(f"  tracking error |x − x_d|: RMS {1e3 * rms:.2f} mm, max {1e3 * mx:.2f} mm (from an initial error of {1e3 * e0:.1f} mm)")
+        if dev is not None:
+            print(f"  largest departure of the error from the ideal response ε̈ + k_v ε̇ + k_p ε = 0: {1e3 * dev:.3f} mm")
+    print(f"  real-time factor: {args.duration / wall:.1f} (simulated seconds per wall-clock second)")
     print(f"  plots: {png}")
+    print(f"  log: {csv}")
     print(f"  3D animation (self-contained, opens offline): {html} ({os.path.getsize(html) / 1024:.0f} KiB)")
     return 0
+
+
+def _write_csv(path, log, robot, axes):
+    from .plots import log_field
+
+    cols, names = [log_field(log, "t")[:, None]], ["t"]
+    for key, lab in (("q", "q"), ("v", "v"), ("tau", "tau")):
+        a = log_field(log, key)
+        cols.append(a)
+        names += [f"{lab}_{j}" for j in robot.joint_names]
+    for key, lab in (("x", "x"), ("x_d", "xd")):
+        a = log_field(log, key)
+        if a is not None:
+            cols.append(a)
+            names += [f"{lab}_{c}" for c in axes]
+    np.savetxt(path, np.hstack(cols), delimiter=",", header=",".join(names), comments="", fmt="%.9g")
 
 
 # --------------------------------------------------------------------------

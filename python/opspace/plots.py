@@ -23,6 +23,7 @@ __all__ = [
     "plot_joint_torques",
     "plot_joint_positions",
     "plot_contact_force",
+    "plot_task_position",
     "plot_log",
     "log_field",
 ]
@@ -137,6 +138,24 @@ def plot_joint_torques(ax, t, tau, names=None, title="Joint torques"):
     return ax
 
 
+def plot_task_position(ax, t, x, x_d=None, labels=None, title="Task position"):
+    """Task coordinates (solid) and their desired values (dashed) against time."""
+    x = np.asarray(x, dtype=float).reshape(len(t), -1)
+    names = _labels(labels, x.shape[1], "x")
+    for i in range(x.shape[1]):
+        ax.plot(t, x[:, i], color=f"C{i % 10}", label=names[i])
+    if x_d is not None:
+        xd = np.asarray(x_d, dtype=float).reshape(len(t), -1)
+        for i in range(xd.shape[1]):
+            ax.plot(t, xd[:, i], color=f"C{i % 10}", linestyle="--", linewidth=1.0, label="desired" if i == 0 else None)
+    ax.set_title(title)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("x [m]")
+    ax.legend(fontsize=7, loc="best", ncol=2)
+    ax.grid(True, alpha=0.3)
+    return ax
+
+
 def plot_joint_positions(ax, t, q, names=None, title="Joint positions"):
     """Joint coordinates against time."""
     q = np.asarray(q, dtype=float).reshape(len(t), -1)
@@ -171,10 +190,12 @@ def plot_contact_force(ax, t, force, desired=None, title="Contact force"):
 
 
 def plot_log(log, path=None, *, kp=None, kv=None, joint_names=None, title=None,
-             panels=("task_error", "joint_torques", "joint_positions", "contact_force"), note=None, dpi=110):
+             panels=("task_error", "joint_torques", "task_position", "joint_positions", "contact_force"),
+             task_labels=None, note=None, dpi=110):
     """A figure of the responses in a log: the task error beside the ideal
-    second-order response (given kp, kv), joint torques, joint positions and,
-    where the log has one, the contact force. A panel whose data the log lacks
+    second-order response (given kp, kv), joint torques, the task position
+    with its desired value, joint positions and, where the log has one, the
+    contact force (``task_labels`` names the task coordinates). A panel whose data the log lacks
     says so instead of staying blank (``contact_force`` is left out then).
     With ``path``, writes a PNG. Returns the matplotlib Figure."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -198,8 +219,14 @@ def plot_log(log, path=None, *, kp=None, kv=None, joint_names=None, title=None,
                 _missing(ax, "Task error", note or "no task x and x_d in this log")
             else:
                 err = x.reshape(len(t), -1) - xd.reshape(len(t), -1)
-                labels = [f"e_{c}" for c in "xyz"] if err.shape[1] == 3 else None
+                labels = [f"e_{c}" for c in (task_labels or ("xyz" if err.shape[1] == 3 else []))] or None
                 plot_task_error(ax, t, err, kp=kp, kv=kv, labels=labels)
+        elif p == "task_position":
+            if x is None:
+                _missing(ax, "Task position", note or "no task x in this log")
+            else:
+                labels = list(task_labels or ("xyz" if x.reshape(len(t), -1).shape[1] == 3 else [])) or None
+                plot_task_position(ax, t, x, xd, labels=labels)
         elif p == "joint_torques":
             tau = log_field(log, "tau")
             if tau is None:

@@ -68,11 +68,22 @@ def test_info_of_a_urdf_agrees_with_the_urdf_and_pinocchio():
         assert link.get("name") in out
 
 
-def test_demo_writes_plots_animation_and_summary(tmp_path):
+def _departure(stdout):
+    m = re.search(r"departure of the error from the ideal response.*?: ([0-9.]+) mm", stdout)
+    return float(m.group(1))
+
+
+def test_demo_writes_plots_animation_log_and_summary(tmp_path):
+    """The default controller (dynamic decoupling, perfect estimates): the task
+    error in the demo's own log follows ε̈ + k_v ε̇ + k_p ε = 0 from its start."""
+    from opspace import cli, plots
+
     out = tmp_path / "o"
-    r = run("demo", "--robot", "planar_2r", "--duration", "0.5", "--out", str(out))
+    r = run("demo", "--robot", "planar_2r", "--duration", "1.5", "--out", str(out))
     s = r.stdout
     assert "summary:" in s and "tracking error" in s and "real-time factor" in s
+    rtf = float(re.search(r"real-time factor: ([0-9.]+)", s).group(1))
+    assert rtf > 0
     from PIL import Image
 
     png = out / "responses.png"
@@ -81,8 +92,38 @@ def test_demo_writes_plots_animation_and_summary(tmp_path):
     html = out / "animation.html"
     assert html.stat().st_size > 100_000
     assert str(html) in s
-    # the progress bar went to stderr and reached the end
-    assert "100.0%" in r.stderr
+    assert "100.0%" in r.stderr  # the progress bar reached the end
+    # the log: t, q, v, tau (2 each) and the task rows x, y with their desired values
+    with open(out / "log.csv") as f:
+        header = f.readline().strip().split(",")
+    data = np.loadtxt(out / "log.csv", delimiter=",", skiprows=1)
+    assert header[0] == "t" and header[-4:] == ["x_x", "x_y", "xd_x", "xd_y"]
+    assert data.shape == (1500, len(header))
+    t, x, xd = data[:, 0], data[:, -4:-2], data[:, -2:]
+    assert np.allclose(np.diff(t), 1e-3)
+    err = x - xd
+    ideal = plots.ideal_response(t, cli.DEMO_KP, cli.DEMO_KV, err[0], 0.0)  # starts at rest, x_d at rest
+    e0 = np.linalg.norm(err[0])
+    assert e0 > 0.01  # the demo starts off the trajectory on purpose
+    assert np.max(np.linalg.norm(err - ideal, axis=1)) < 0.01 * e0
+    assert _departure(s) < 0.01 * 1e3 * e0
+
+
+def test_demo_without_decoupling_departs_from_the_ideal_response(tmp_path):
+    """Γ = JᵀF with a PD force (no Λ̂, μ̂): the error no longer follows the
+    ideal second-order response, by far more than the decoupled one."""
+    dec = _departure(run("demo", "--robot", "planar_2r", "--duration", "1.5", "--out", str(tmp_path / "a")).stdout)
+    pd = _departure(run("demo", "--robot", "planar_2r", "--duration", "1.5", "--controller", "jt-pd", "--out", str(tmp_path / "b")).stdout)
+    assert pd > 10 * dec, (pd, dec)
+
+
+def test_demo_with_velocity_saturation(tmp_path):
+    out = tmp_path / "o"
+    run("demo", "--robot", "panda", "--duration", "2", "--controller", "saturated", "--out", str(out))
+    data = np.loadtxt(out / "log.csv", delimiter=",", skiprows=1)
+    x = data[:, -6:-3]
+    speed = np.linalg.norm(np.diff(x, axis=0), axis=1) / 1e-3
+    assert speed.max() < 0.25 * 1.1  # V_max = 0.25 m/s, with the PD's lag
 
 
 def test_demo_with_a_urdf_and_frame(tmp_path):

@@ -58,7 +58,7 @@ def test_plot_log_writes_the_named_panels(tmp_path):
     path = tmp_path / "r.png"
     fig = plots.plot_log(_log(with_force=True), path, kp=100.0, kv=20.0, joint_names=["j1", "j2"], title="test")
     titles = [ax.get_title() for ax in fig.axes]
-    assert titles == ["Task error", "Joint torques", "Joint positions", "Contact force"]
+    assert titles == ["Task error", "Joint torques", "Task position", "Joint positions", "Contact force"]
     img = np.asarray(Image.open(path).convert("L"))
     assert img.shape[0] > 300 and img.shape[1] > 600
     assert img.std() > 5  # something was drawn
@@ -74,11 +74,11 @@ def test_plot_log_writes_the_named_panels(tmp_path):
 
 def test_plot_log_says_what_is_missing(tmp_path):
     log = {"t": np.linspace(0, 1, 10), "q": np.zeros((10, 2))}
-    fig = plots.plot_log(log, tmp_path / "m.png", note="placeholder")
+    fig = plots.plot_log(log, tmp_path / "m.png", note="no data")
     titles = [ax.get_title() for ax in fig.axes]
-    assert titles == ["Task error", "Joint torques", "Joint positions"]
-    texts = [t.get_text() for ax in fig.axes[:2] for t in ax.texts]
-    assert texts == ["placeholder", "placeholder"]
+    assert titles == ["Task error", "Joint torques", "Task position", "Joint positions"]
+    texts = [t.get_text() for ax in fig.axes[:3] for t in ax.texts]
+    assert texts == ["no data", "no data", "no data"]
     with pytest.raises(ValueError, match="time"):
         plots.plot_log({"q": np.zeros((3, 1))})
 
