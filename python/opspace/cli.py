@@ -501,6 +501,7 @@ def bench_rows(robots=("panda", "ur5"), quick=False):
             ("CRBA", "mass_matrix", lambda: robot.mass_matrix(q)),
             ("ABA", "forward_dynamics", lambda: robot.forward_dynamics(q, v, tau)),
             ("gravity g(q)", "gravity", lambda: robot.gravity(q)),
+            ("Λ, μ, p, Jbar, N", "opspace_dynamics", lambda: robot.opspace_dynamics(q, v, frame)),
         ]
         ops = [o for o in ops if callable(getattr(robot, o[1], None))]
         pins = {}
@@ -531,7 +532,31 @@ def bench_rows(robots=("panda", "ur5"), quick=False):
             def vec(x):
                 return np.asarray(x)[vi]
 
+            def pin_opspace():
+                # the same quantities from Pinocchio and numpy: A⁻¹, J, b, g, J̇q̇
+                J = pin.computeFrameJacobian(m, d, qp, fid, rf)
+                Minv = sym(pin.computeMinverse(m, d, qp))
+                h = pin.nonLinearEffects(m, d, qp, vp)
+                g = pin.computeGeneralizedGravity(m, d, qp)
+                pin.forwardKinematics(m, d, qp, vp, np.zeros(m.nv))
+                acc = pin.getFrameClassicalAcceleration(m, d, fid, rf).vector
+                L = np.linalg.inv(J @ Minv @ J.T)
+                Jbar = Minv @ J.T @ L
+                mu = Jbar.T @ (h - g) - L @ acc
+                return L, mu, Jbar.T @ g, Jbar, np.eye(m.nv) - Jbar @ J
+
+            def opspace_diff(o, p):
+                L, mu, pp, Jbar, N = p
+                return max(
+                    np.abs(np.asarray(o.Lambda) - L).max() / max(np.abs(L).max(), 1.0),
+                    np.abs(np.asarray(o.mu) - mu).max() / max(np.abs(mu).max(), 1.0),
+                    np.abs(np.asarray(o.p) - pp).max() / max(np.abs(pp).max(), 1.0),
+                    np.abs(np.asarray(o.Jbar) - Jbar[vi]).max() / max(np.abs(Jbar).max(), 1.0),
+                    np.abs(np.asarray(o.N) - N[np.ix_(vi, vi)]).max(),
+                )
+
             pins = {
+                "opspace_dynamics": (pin_opspace, opspace_diff),
                 "frame_pose": (pin_fk, lambda o, p: np.abs(o - p).max()),
                 "jacobian": (lambda: pin.computeFrameJacobian(m, d, qp, fid, rf), lambda o, p: np.abs(o - np.asarray(p)[:, vi]).max()),
                 "inverse_dynamics": (lambda: pin.rnea(m, d, qp, vp, ap), lambda o, p: np.abs(o - vec(p)).max()),
@@ -546,7 +571,11 @@ def bench_rows(robots=("panda", "ur5"), quick=False):
                 continue
             fp, diff = pins[meth]
             t_p = _time_per_call(fp, quick)
-            rows.append((name, label, t_o, t_p, float(diff(np.asarray(fo()), np.array(fp())))))
+            res_o = fo()
+            res_p = fp()
+            if not isinstance(res_p, tuple):
+                res_o, res_p = np.asarray(res_o), np.array(res_p)
+            rows.append((name, label, t_o, t_p, float(diff(res_o, res_p))))
     return rows, pin is not None
 
 
@@ -555,6 +584,7 @@ def cmd_bench(args) -> int:
     rows, have_pin = bench_rows(robots, quick=args.quick)
     print("Python per-call times, same model (example-robot-data URDF) and same q, in one run")
     print(f"{'robot':<7} {'operation':<17} {'opspace [us]':>13} {'pin [us]':>10} {'opspace/pin':>12} {'max |diff|':>11}")
+    print("(pin's Λ, μ, p, Jbar, N: computeMinverse, computeFrameJacobian, nonLinearEffects, gravity, J̇q̇, then numpy)")
     for name, label, t_o, t_p, diff in rows:
         if t_p is None:
             print(f"{name:<7} {label:<17} {1e6 * t_o:>13.3f} {'-':>10} {'-':>12} {'-':>11}")
@@ -563,8 +593,10 @@ def cmd_bench(args) -> int:
     if not have_pin:
         print("(pinocchio is not installed: pip install pin, for the side-by-side columns)")
     have = {label for (_, label, _, _, _) in rows}
-    todo = [x for x in ("RNEA", "CRBA", "ABA", "gravity g(q)") if x not in have] + ["operational-space Λ", "a control tick"]
-    print("rows to come as they land in the Python API: " + ", ".join(todo))
+    todo = [x for x in ("RNEA", "CRBA", "ABA", "gravity g(q)", "Λ, μ, p, Jbar, N") if x not in have]
+    if todo:
+        print("rows to come as they land in the Python API: " + ", ".join(todo))
+    print("(max |diff|: absolute for FK, Jacobian and the dynamics; for Λ, μ, p, Jbar, N relative to each one's largest entry)")
     return 0
 
 
