@@ -140,5 +140,5 @@ def test_bench_agrees_with_pinocchio_and_prints_ratios():
     for row in rows:
         t_o, t_p, ratio, diff = (float(x) for x in row[-4:])
         assert t_o > 0 and t_p > 0
-        assert np.isclose(ratio, t_o / t_p, rtol=0.02)
+        assert np.isclose(ratio, t_o / t_p, rtol=0.01, atol=0.006)  # printed to two decimals
         assert diff < 1e-8  # same model, same inputs: the results agree with Pinocchio
