@@ -1,33 +1,654 @@
-"""The ``opspace`` command line."""
+"""The ``opspace`` command line.
+
+    opspace info MODEL                 a built-in model name or a URDF path
+    opspace demo [--robot NAME | --urdf PATH --frame NAME] [--duration S]
+                 [--controller NAME] [--out DIR]
+    opspace bench [--robots panda,ur5] [--quick]
+
+Bad input (an unknown robot, a missing URDF, an unknown frame, a bad option)
+gives one line on stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
+import time
+
+import numpy as np
 
 import opspace
 
+#: The closed-loop controllers the demo offers.
+CONTROLLERS = {
+    "decoupled": "dynamic decoupling F = Λ̂F* + μ̂ + p̂ tracking the trajectory, posture task in the nullspace",
+    "saturated": "dynamic decoupling to the goal with velocity saturation (|ẋ| ≤ 0.25 m/s), posture in the nullspace",
+    "jt-pd": "Γ = JᵀF, F = −kp(x − x_g) − kv ẋ + p̂ to the goal (no decoupling)",
+}
+DEFAULT_ROBOT = "panda"
+#: Gains of the demo's task (the ideal response plotted beside the error).
+DEMO_KP, DEMO_KV = 100.0, 20.0
 
-def _load(name):
-    return opspace.models.load(name)
+
+class CliError(Exception):
+    """Bad command-line input: reported as one line, exit code 2."""
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(prog="opspace", description="opspace: robot kinematics, dynamics and control")
-    sub = parser.add_subparsers(dest="command", required=True)
-    p_info = sub.add_parser("info", help="print a model summary")
-    p_info.add_argument("model", help="a built-in model name")
-    p_demo = sub.add_parser("demo", help="run the demo on a built-in robot")
-    p_demo.add_argument("--robot", default="planar_2r")
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (no usage block)."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {_one_line(message)}\n")
+
+
+def _one_line(msg) -> str:
+    return " ".join(str(msg).split())
+
+
+def _positive_seconds(s):
+    try:
+        x = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {s!r}") from None
+    if not math.isfinite(x) or x <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {s!r}")
+    return x
+
+
+# --------------------------------------------------------------------------
+# Loading robots
+# --------------------------------------------------------------------------
+
+def _looks_like_path(s: str) -> bool:
+    return s.lower().endswith((".urdf", ".xml")) or os.sep in s or (os.altsep is not None and os.altsep in s)
+
+
+def load_urdf(path: str, floating_base: bool = False):
+    if not os.path.isfile(path):
+        raise CliError(f"no such URDF file: {path}")
+    return opspace.Robot.from_urdf(path, floating_base=floating_base)
+
+
+def load_model(spec: str, floating_base: bool = False):
+    """A built-in model by name, or a URDF by path."""
+    if os.path.isfile(spec) or _looks_like_path(spec):
+        return load_urdf(spec, floating_base)
+    if floating_base:
+        raise CliError("--floating-base applies to a URDF, not to a built-in model")
+    return opspace.models.load(spec)
+
+
+def _short_list(names, n=12):
+    names = list(names)
+    s = ", ".join(names[:n])
+    return s + (f", ... ({len(names)} in all)" if len(names) > n else "")
+
+
+def check_frame(robot, frame: str) -> str:
+    if frame not in robot.frame_names:
+        raise CliError(f"unknown frame {frame!r} in robot {robot.name!r} (frames: {_short_list(robot.frame_names)})")
+    return frame
+
+
+def default_frame(robot) -> str:
+    """The task frame of a built-in robot: 'ee' if it has one, else the last link."""
+    names = list(robot.frame_names)
+    for cand in ("ee", "end_effector", "tool0", "panda_hand", "hand"):
+        if cand in names:
+            return cand
+    links = list(getattr(robot, "link_names", []) or names)
+    return links[-1]
+
+
+# --------------------------------------------------------------------------
+# info
+# --------------------------------------------------------------------------
+
+def _joint_q_slices(tree):
+    i = 0
+    out = []
+    for (_, kind, _, _) in tree:
+        n = 7 if kind == "floating" else 1
+        out.append((i, n))
+        i += n
+    return out
+
+
+def info_text(robot) -> str:
+    """The tree, degrees of freedom, masses and frames of a robot, as text."""
+    lines = []
+    base = "floating base" if getattr(robot, "floating_base", False) else "fixed base"
+    lines.append(f"robot {robot.name!r}: nq = {robot.nq}, nv = {robot.nv} ({base}), total mass {robot.total_mass:.4f} kg")
+    tree = list(robot.tree)
+    masses = list(robot.body_masses)
+    lower, upper = np.asarray(robot.lower_limits), np.asarray(robot.upper_limits)
+    slices = _joint_q_slices(tree)
+    children: dict[str, list[int]] = {}
+    for i, (_, _, parent, _) in enumerate(tree):
+        children.setdefault(parent, []).append(i)
+    frames = list(robot.frames)
+    on_body: dict[str, list[str]] = {}
+    for name, kind, body in frames:
+        if kind != "joint":
+            on_body.setdefault(body, []).append(name)
+
+    lines.append("")
+    lines.append(f"tree ({len(tree)} moving joints; body masses include merged fixed links):")
+    roots = [p for p in children if p not in {c for (_, _, _, c) in tree}]
+
+    def body_line(prefix, i):
+        joint, kind, _, child = tree[i]
+        q0, n = slices[i]
+        if n == 1:
+            lo, hi = lower[q0], upper[q0]
+            lim = f" [{lo:.4g}, {hi:.4g}]" if (np.isfinite(lo) or np.isfinite(hi)) else " (unbounded)"
+            qs = f"q[{q0}]"
+        else:
+            lim, qs = "", f"q[{q0}:{q0 + n}]"
+        extra = [f for f in on_body.get(child, []) if f != child]
+        tail = f"  frames: {', '.join(extra)}" if extra else ""
+        lines.append(f"{prefix}{child}  <- {joint} ({kind}, {qs}{lim})  mass {masses[i]:.4f} kg{tail}")
+
+    def walk(link, depth):
+        for i in children.get(link, []):
+            body_line("  " * depth + "- ", i)
+            walk(tree[i][3], depth + 1)
+
+    for r in roots:
+        extra = [f for f in on_body.get(r, []) if f != r]
+        lines.append(f"  {r}" + (f"  frames: {', '.join(extra)}" if extra else ""))
+        walk(r, 2)
+
+    lines.append("")
+    lines.append(f"frames ({len(frames)}):")
+    for name, kind, body in frames:
+        lines.append(f"  {name:<32} {kind:<6} on {body}")
+    return "\n".join(lines)
+
+
+def cmd_info(args) -> int:
+    robot = load_model(args.model, args.floating_base)
+    print(info_text(robot))
+    return 0
+
+
+# --------------------------------------------------------------------------
+# demo
+# --------------------------------------------------------------------------
+
+class Progress:
+    """A progress bar on stderr (redrawn in place on a terminal; at quarters
+    otherwise, so logs stay short)."""
+
+    def __init__(self, total: float, label: str = "simulating", stream=None, width: int = 30):
+        self.total = float(total)
+        self.label = label
+        self.stream = stream if stream is not None else sys.stderr
+        self.width = width
+        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self._last = -1
+
+    def __call__(self, t: float):
+        frac = min(max(t / self.total, 0.0), 1.0) if self.total > 0 else 1.0
+        step = int(frac * 100) if self.tty else int(frac * 4) * 25
+        if step == self._last:
+            return
+        self._last = step
+        n = int(round(frac * self.width))
+        bar = "#" * n + "-" * (self.width - n)
+        end = "" if self.tty and frac < 1.0 else "\n"
+        lead = "\r" if self.tty else ""
+        self.stream.write(f"{lead}  {self.label} [{bar}] {100 * frac:5.1f}%  t = {t:.2f} / {self.total:.2f} s{end}")
+        self.stream.flush()
+
+
+def _task_rows(robot, frame, q):
+    """The world position rows (x, y, z = 0, 1, 2) the robot can move its task
+    frame along at q (a planar arm has two), at most nv of them."""
+    Jv = np.asarray(robot.jacobian(q, frame))[:3]
+    norms = np.linalg.norm(Jv, axis=1)
+    rows = [i for i in range(3) if norms[i] > 1e-6 * max(norms.max(), 1e-300)]
+    if len(rows) > robot.nv:
+        rows = sorted(sorted(rows, key=lambda i: -norms[i])[: robot.nv])
+    if not rows:
+        raise CliError(f"frame {frame!r} does not move with the joints of {robot.name!r}")
+    return rows
+
+
+def _start_configuration(robot, frame):
+    """Where the demo starts: the middle of the joint limits (the neutral
+    configuration where a joint has none), unless the task is near a
+    singularity there; then the best of a few seeded configurations."""
+    lo, hi = np.asarray(robot.lower_limits), np.asarray(robot.upper_limits)
+    q_mid = np.asarray(robot.neutral(), dtype=float).copy()
+    both = np.isfinite(lo) & np.isfinite(hi)
+    if robot.nq == robot.nv:  # no quaternion to keep unit
+        q_mid[both] = 0.5 * (lo[both] + hi[both])
+    rows = _task_rows(robot, frame, robot.random_configuration(seed=11))
+
+    def manipulability(q):
+        J = np.asarray(robot.jacobian(q, frame))[rows]
+        return float(np.sqrt(max(np.linalg.det(J @ J.T), 0.0)))
+
+    cands = [q_mid] + [np.asarray(robot.random_configuration(seed=s), dtype=float) for s in range(1, 9)]
+    if robot.nq == robot.nv:
+        cands[1:] = [q_mid + 0.5 * (c - q_mid) for c in cands[1:]]
+    w = [manipulability(c) for c in cands]
+    q0 = q_mid if w[0] >= 0.3 * max(w) else cands[int(np.argmax(w))]
+    return q0, rows
+
+
+def demo_setup(robot, frame, duration, controller, kp, kv):
+    """The demo's controller and start: the task frame's position starts
+    off its desired trajectory by a few centimetres (so the error shows the
+    closed-loop response), then follows a minimum-jerk move. Returns
+    (controller, q0, rows, goal)."""
+    from . import control, trajectory
+
+    q0, rows = _start_configuration(robot, frame)
+    x0 = np.asarray(robot.frame_pose(q0, frame))[:3, 3][rows]
+    origins = np.asarray(robot.frame_poses(q0))[:, :3, 3]
+    size = max(float(np.max(np.linalg.norm(origins - origins[0], axis=1))), 0.2)
+    direction = np.array([1.0, 1.0, -0.6])[rows]
+    direction /= np.linalg.norm(direction)
+    offset = -0.04 * size * np.array([1.0, -0.5, 0.8])[rows]
+    start = x0 - offset  # x(0) − x_d(0) = offset
+    goal = start + 0.12 * size * direction
+    tr = trajectory.min_jerk(start, goal, 0.55 * duration, t0=0.2 * duration)
+    posture = control.posture(q=q0, kp=10.0, kv=5.0)
+    if controller == "decoupled":
+        task = control.task(frame, rows=rows, trajectory=tr, law="tracking", kp=kp, kv=kv)
+        c = control.operational_space(robot, [task], posture=posture)
+    elif controller == "saturated":
+        task = control.task(frame, rows=rows, goal=goal, law="velocity_saturation", kp=kp, kv=kv, v_max=0.25,
+                            w_max=1.0)  # w_max unused (no orientation rows); left out it is inf, which the binding refuses
+        c = control.operational_space(robot, [task], posture=posture)
+    elif controller == "jt-pd":
+        c = control.task_pd(robot, control.task(frame, rows=rows, goal=goal, kp=kp, kv=kv))
+    else:  # argparse has checked the name
+        raise CliError(f"unknown controller {controller!r}")
+    return c, q0, rows, goal
+
+
+def run_simulation(robot, frame, duration, controller, kp, kv, progress=None, dt=1e-3):
+    """The demo's closed-loop simulation (opspace.sim, RK4 at 1 kHz, the robot
+    as its own model estimate), run in slices so that ``progress(t)`` can be
+    called between them. Returns a dict log (t, q, v, tau, x, x_d,
+    contact_force, rows, wall: seconds spent simulating)."""
+    from . import sim
+
+    c, q0, rows, goal = demo_setup(robot, frame, duration, controller, kp, kv)
+    n_total = int(round(duration / dt))
+    n_slice = max(n_total // 50, 10)
+    parts = []
+    q, v, t0 = np.asarray(q0, dtype=float), np.zeros(robot.nv), 0.0
+    done = 0
+    wall = 0.0
+    while done < n_total:
+        n = min(n_slice, n_total - done)
+        w0 = time.perf_counter()
+        # one step more than kept: its first row is the state that starts the next slice
+        log = sim.simulate(robot, c, q, (n + 1) * dt, v0=v, dt=dt, t0=t0)
+        wall += time.perf_counter() - w0
+        part = {k: np.asarray(getattr(log, k)) for k in ("t", "q", "v", "tau", "x", "x_d", "contact_force")}
+        q, v, t0 = part["q"][n].copy(), part["v"][n].copy(), float(part["t"][n])
+        parts.append({k: a[:n] for k, a in part.items()})
+        done += n
+        if progress is not None:
+            progress(done * dt)
+    out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    if out["contact_force"].size == 0:
+        del out["contact_force"]
+    out.update(rows=rows, goal=goal, wall=wall)
+    return out
+
+
+#: The simulation the demo runs: simulate(robot, frame, duration, controller,
+#: kp, kv, progress=callable(t)) -> log, a mapping with arrays t (N,), q (N, nq),
+#: v (N, nv), tau (N, nv), x and x_d (N, rows: the task frame's position rows
+#: and their desired values), optionally contact_force, and ``wall`` (seconds
+#: spent simulating). kp, kv are the task gains, those of the ideal response
+#: ε̈ + kv ε̇ + kp ε = 0 drawn beside the error.
+simulate = run_simulation
+
+
+def tracking_errors(log, kp=DEMO_KP, kv=DEMO_KV):
+    """(RMS, max, largest departure from the ideal response from the same
+    start (None if the log is too short), initial value) of |x − x_d| over the
+    log; None if the log has no x_d."""
+    from .plots import ideal_response, log_field
+
+    x, xd, t = log_field(log, "x"), log_field(log, "x_d"), log_field(log, "t")
+    if x is None or xd is None:
+        return None
+    err = (x - xd).reshape(len(x), -1)
+    e = np.linalg.norm(err, axis=1)
+    dev = None
+    if len(t) > 1:
+        ideal = ideal_response(t, kp, kv, err[0], (err[1] - err[0]) / (t[1] - t[0]))
+        dev = float(np.max(np.linalg.norm(err - ideal, axis=1)))
+    return float(np.sqrt(np.mean(e**2))), float(np.max(e)), dev, float(e[0])
+
+
+def cmd_demo(args) -> int:
+    if args.urdf is not None:
+        if args.frame is None:
+            raise CliError("--urdf needs --frame NAME (the task frame)")
+        robot = load_urdf(args.urdf, args.floating_base)
+        frame = check_frame(robot, args.frame)
+        label = os.path.basename(args.urdf)
+    else:
+        if args.floating_base:
+            raise CliError("--floating-base applies to --urdf, not to a built-in robot")
+        robot = opspace.models.load(args.robot)
+        frame = check_frame(robot, args.frame) if args.frame else default_frame(robot)
+        label = args.robot
+    if robot.floating_base:
+        raise CliError("the demo drives fixed-base arms; load the URDF without --floating-base")
+    out = args.out
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as e:
+        raise CliError(f"cannot create the output folder {out}: {e.strerror}") from None
+    try:
+        from . import viewer as _viewer
+
+        _viewer._require_meshcat()
+    except ImportError as e:
+        raise CliError(str(e)) from None
+
+    print(f"opspace demo: {label} ({robot.nv} dof), task frame {frame!r}, controller {args.controller!r} "
+          f"({CONTROLLERS[args.controller]}), {args.duration:g} s at 1 kHz")
+    wall0 = time.perf_counter()
+    log = simulate(robot, frame, args.duration, args.controller, DEMO_KP, DEMO_KV, progress=Progress(args.duration))
+    wall = float(log.get("wall", time.perf_counter() - wall0)) if hasattr(log, "get") else time.perf_counter() - wall0
+
+    from . import plots, viewer
+
+    png = os.path.join(out, "responses.png")
+    html = os.path.join(out, "animation.html")
+    csv = os.path.join(out, "log.csv")
+    t = plots.log_field(log, "t")
+    rows = list(log.get("rows", range(3))) if hasattr(log, "get") else [0, 1, 2]
+    axes = "".join("xyz"[i] for i in rows)
+    title = f"{label}: {args.controller}, task frame {frame} ({axes}), k_p = {DEMO_KP:g}, k_v = {DEMO_KV:g}"
+    plots.plot_log(log, png, kp=DEMO_KP, kv=DEMO_KV, joint_names=list(robot.joint_names), title=title, task_labels=list(axes))
+    viewer.animate(robot, t, plots.log_field(log, "q"), out_html=html)
+    _write_csv(csv, log, robot, axes)
+
+    print("summary:")
+    errs = tracking_errors(log)
+    if errs is None:
+        print("  tracking error: n/a (no desired trajectory in the log)")
+    else:
+        rms, mx, dev, e0 = errs
+        print(f"  tracking error |x − x_d|: RMS {1e3 * rms:.2f} mm, max {1e3 * mx:.2f} mm (from an initial error of {1e3 * e0:.1f} mm)")
+        if dev is not None:
+            print(f"  largest departure of the error from the ideal response ε̈ + k_v ε̇ + k_p ε = 0: {1e3 * dev:.3f} mm")
+    print(f"  real-time factor: {args.duration / wall:.1f} (simulated seconds per wall-clock second)")
+    print(f"  plots: {png}")
+    print(f"  log: {csv}")
+    print(f"  3D animation (self-contained, opens offline): {html} ({os.path.getsize(html) / 1024:.0f} KiB)")
+    return 0
+
+
+def _write_csv(path, log, robot, axes):
+    from .plots import log_field
+
+    cols, names = [log_field(log, "t")[:, None]], ["t"]
+    for key, lab in (("q", "q"), ("v", "v"), ("tau", "tau")):
+        a = log_field(log, key)
+        cols.append(a)
+        names += [f"{lab}_{j}" for j in robot.joint_names]
+    for key, lab in (("x", "x"), ("x_d", "xd")):
+        a = log_field(log, key)
+        if a is not None:
+            cols.append(a)
+            names += [f"{lab}_{c}" for c in axes]
+    np.savetxt(path, np.hstack(cols), delimiter=",", header=",".join(names), comments="", fmt="%.9g")
+
+
+# --------------------------------------------------------------------------
+# bench
+# --------------------------------------------------------------------------
+
+def _erd_robots_dir():
+    import sysconfig
+
+    cands = [os.path.join(sysconfig.get_paths()[k], "cmeel.prefix", "share", "example-robot-data", "robots") for k in ("purelib", "platlib")]
+    cands += [os.path.join(p, "cmeel.prefix", "share", "example-robot-data", "robots") for p in sys.path if p]
+    for c in cands:
+        if os.path.isdir(c):
+            return c
+    return None
+
+
+BENCH_URDFS = {
+    "panda": ("panda_description/urdf/panda.urdf", "panda_link8"),
+    "ur5": ("ur_description/urdf/ur5_robot.urdf", "tool0"),
+}
+
+
+class _PinMap:
+    """Maps opspace coordinates to Pinocchio's for the same URDF, joints matched by name."""
+
+    def __init__(self, pin, model, robot):
+        self.model = model
+        self.qmap, self.vidx = [], []
+        for name in robot.joint_names:
+            j = model.joints[model.getJointId(name)]
+            sn = j.shortname()
+            kind = "free" if "FreeFlyer" in sn else ("continuous" if "RUB" in sn else "plain")
+            self.qmap.append((j.idx_q, j.nq, kind))
+            self.vidx += list(range(j.idx_v, j.idx_v + j.nv))
+
+    def q(self, q):
+        out = np.zeros(self.model.nq)
+        i = 0
+        for pq, nq, kind in self.qmap:
+            if kind == "free":
+                p, w = q[i:i + 3], q[i + 3:i + 7]
+                out[pq:pq + 7] = [p[0], p[1], p[2], w[1], w[2], w[3], w[0]]
+                i += 7
+            elif kind == "continuous":
+                out[pq:pq + 2] = [math.cos(q[i]), math.sin(q[i])]
+                i += 1
+            else:
+                out[pq:pq + nq] = q[i:i + nq]
+                i += nq
+        return out
+
+
+def _time_per_call(fn, quick=False):
+    import timeit
+
+    timer = timeit.Timer(fn)
+    n, _ = timer.autorange()
+    if quick:
+        n = max(n // 4, 1)
+    best = min(timer.repeat(repeat=3 if quick else 5, number=n))
+    return best / n
+
+
+def bench_rows(robots=("panda", "ur5"), quick=False):
+    """Per-call times of opspace's and Pinocchio's Python calls on the same
+    model and inputs, with the largest difference of their results. Rows for
+    the dynamics appear once the Robot has those methods."""
+    try:
+        import pinocchio as pin
+    except ImportError:
+        pin = None
+    root = _erd_robots_dir()
+    rows = []
+    for name in robots:
+        if name not in BENCH_URDFS:
+            raise CliError(f"unknown bench robot {name!r} (known: {', '.join(BENCH_URDFS)})")
+        if root is None:
+            raise CliError("example-robot-data is not installed (pip install example-robot-data)")
+        rel, frame = BENCH_URDFS[name]
+        urdf = os.path.join(root, rel)
+        robot = opspace.Robot.from_urdf(urdf)
+        rng = np.random.default_rng(3)
+        q = np.asarray(robot.random_configuration(seed=3), dtype=float)
+        v, a, tau = (rng.standard_normal(robot.nv) for _ in range(3))
+        # (label, opspace method name, opspace call, pin call, compare(opspace result, pin result))
+        ops = [
+            ("FK (frame pose)", "frame_pose", lambda: robot.frame_pose(q, frame)),
+            ("frame Jacobian", "jacobian", lambda: robot.jacobian(q, frame)),
+            ("RNEA", "inverse_dynamics", lambda: robot.inverse_dynamics(q, v, a)),
+            ("CRBA", "mass_matrix", lambda: robot.mass_matrix(q)),
+            ("ABA", "forward_dynamics", lambda: robot.forward_dynamics(q, v, tau)),
+            ("gravity g(q)", "gravity", lambda: robot.gravity(q)),
+            ("Λ, μ, p, Jbar, N", "opspace_dynamics", lambda: robot.opspace_dynamics(q, v, frame)),
+        ]
+        ops = [o for o in ops if callable(getattr(robot, o[1], None))]
+        pins = {}
+        if pin is not None:
+            m = pin.buildModelFromUrdf(urdf)
+            d = m.createData()
+            pm = _PinMap(pin, m, robot)
+            qp = pm.q(q)
+            vi = np.asarray(pm.vidx)
+
+            def to_pin(x):
+                out = np.zeros(m.nv)
+                out[vi] = x
+                return out
+
+            vp, ap, taup = to_pin(v), to_pin(a), to_pin(tau)
+            fid = m.getFrameId(frame)
+            rf = pin.LOCAL_WORLD_ALIGNED
+
+            def pin_fk():
+                pin.forwardKinematics(m, d, qp)
+                return pin.updateFramePlacement(m, d, fid).homogeneous
+
+            def sym(M):
+                M = np.asarray(M)
+                return np.triu(M) + np.triu(M, 1).T
+
+            def vec(x):
+                return np.asarray(x)[vi]
+
+            def pin_opspace():
+                # the same quantities from Pinocchio and numpy: A⁻¹, J, b, g, J̇q̇
+                J = pin.computeFrameJacobian(m, d, qp, fid, rf)
+                Minv = sym(pin.computeMinverse(m, d, qp))
+                h = pin.nonLinearEffects(m, d, qp, vp)
+                g = pin.computeGeneralizedGravity(m, d, qp)
+                pin.forwardKinematics(m, d, qp, vp, np.zeros(m.nv))
+                acc = pin.getFrameClassicalAcceleration(m, d, fid, rf).vector
+                L = np.linalg.inv(J @ Minv @ J.T)
+                Jbar = Minv @ J.T @ L
+                mu = Jbar.T @ (h - g) - L @ acc
+                return L, mu, Jbar.T @ g, Jbar, np.eye(m.nv) - Jbar @ J
+
+            def opspace_diff(o, p):
+                L, mu, pp, Jbar, N = p
+                return max(
+                    np.abs(np.asarray(o.Lambda) - L).max() / max(np.abs(L).max(), 1.0),
+                    np.abs(np.asarray(o.mu) - mu).max() / max(np.abs(mu).max(), 1.0),
+                    np.abs(np.asarray(o.p) - pp).max() / max(np.abs(pp).max(), 1.0),
+                    np.abs(np.asarray(o.Jbar) - Jbar[vi]).max() / max(np.abs(Jbar).max(), 1.0),
+                    np.abs(np.asarray(o.N) - N[np.ix_(vi, vi)]).max(),
+                )
+
+            pins = {
+                "opspace_dynamics": (pin_opspace, opspace_diff),
+                "frame_pose": (pin_fk, lambda o, p: np.abs(o - p).max()),
+                "jacobian": (lambda: pin.computeFrameJacobian(m, d, qp, fid, rf), lambda o, p: np.abs(o - np.asarray(p)[:, vi]).max()),
+                "inverse_dynamics": (lambda: pin.rnea(m, d, qp, vp, ap), lambda o, p: np.abs(o - vec(p)).max()),
+                "mass_matrix": (lambda: pin.crba(m, d, qp), lambda o, p: np.abs(o - sym(p)[np.ix_(vi, vi)]).max()),
+                "forward_dynamics": (lambda: pin.aba(m, d, qp, vp, taup), lambda o, p: np.abs(o - vec(p)).max()),
+                "gravity": (lambda: pin.computeGeneralizedGravity(m, d, qp), lambda o, p: np.abs(o - vec(p)).max()),
+            }
+        for label, meth, fo in ops:
+            t_o = _time_per_call(fo, quick)
+            if meth not in pins:
+                rows.append((name, label, t_o, None, None))
+                continue
+            fp, diff = pins[meth]
+            t_p = _time_per_call(fp, quick)
+            res_o = fo()
+            res_p = fp()
+            if not isinstance(res_p, tuple):
+                res_o, res_p = np.asarray(res_o), np.array(res_p)
+            rows.append((name, label, t_o, t_p, float(diff(res_o, res_p))))
+    return rows, pin is not None
+
+
+def cmd_bench(args) -> int:
+    robots = [r.strip() for r in args.robots.split(",") if r.strip()]
+    rows, have_pin = bench_rows(robots, quick=args.quick)
+    print("Python per-call times, same model (example-robot-data URDF) and same q, in one run")
+    print(f"{'robot':<7} {'operation':<17} {'opspace [us]':>13} {'pin [us]':>10} {'opspace/pin':>12} {'max |diff|':>11}")
+    print("(pin's Λ, μ, p, Jbar, N: computeMinverse, computeFrameJacobian, nonLinearEffects, gravity, J̇q̇, then numpy)")
+    for name, label, t_o, t_p, diff in rows:
+        if t_p is None:
+            print(f"{name:<7} {label:<17} {1e6 * t_o:>13.3f} {'-':>10} {'-':>12} {'-':>11}")
+        else:
+            print(f"{name:<7} {label:<17} {1e6 * t_o:>13.3f} {1e6 * t_p:>10.3f} {t_o / t_p:>12.2f} {diff:>11.1e}")
+    if not have_pin:
+        print("(pinocchio is not installed: pip install pin, for the side-by-side columns)")
+    have = {label for (_, label, _, _, _) in rows}
+    todo = [x for x in ("RNEA", "CRBA", "ABA", "gravity g(q)", "Λ, μ, p, Jbar, N") if x not in have]
+    if todo:
+        print("rows to come as they land in the Python API: " + ", ".join(todo))
+    print("(max |diff|: absolute for FK, Jacobian and the dynamics; for Λ, μ, p, Jbar, N relative to each one's largest entry)")
+    return 0
+
+
+# --------------------------------------------------------------------------
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="opspace", description="opspace: robot kinematics, dynamics and operational-space control")
+    sub = parser.add_subparsers(dest="command", metavar="{info,demo,bench}")
+    sub.required = True
+
+    p = sub.add_parser("info", help="print a model's tree, degrees of freedom, masses and frames")
+    p.add_argument("model", help="a built-in model name (" + ", ".join(_builtin_names()) + ") or a URDF path")
+    p.add_argument("--floating-base", action="store_true", help="load the URDF with a floating base")
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("demo", help="closed-loop simulation: plots and a 3D animation (HTML)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--robot", default=DEFAULT_ROBOT, help=f"a built-in robot (default {DEFAULT_ROBOT})")
+    g.add_argument("--urdf", metavar="PATH", help="a URDF file instead of a built-in robot (needs --frame)")
+    p.add_argument("--frame", metavar="NAME", help="the task frame (default for built-ins: the end effector)")
+    p.add_argument("--floating-base", action="store_true", help="load the URDF with a floating base")
+    p.add_argument("--duration", type=_positive_seconds, default=5.0, metavar="S", help="simulated seconds (default 5)")
+    p.add_argument("--controller", choices=list(CONTROLLERS), default="decoupled",
+                   help="; ".join(f"{k}: {v}" for k, v in CONTROLLERS.items()))
+    p.add_argument("--out", default="opspace-out", metavar="DIR", help="output folder (default opspace-out)")
+    p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("bench", help="time opspace against Pinocchio (if installed), printing ratios")
+    p.add_argument("--robots", default="panda,ur5", help="comma-separated: " + ", ".join(BENCH_URDFS))
+    p.add_argument("--quick", action="store_true", help="fewer repetitions")
+    p.set_defaults(func=cmd_bench)
+    return parser
+
+
+def _builtin_names():
+    try:
+        return list(opspace.models.names())
+    except Exception:  # pragma: no cover
+        return []
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        if args.command == "info":
-            print(_load(args.model))
-        elif args.command == "demo":
-            robot = _load(args.robot)
-            print(robot)
-    except opspace.Error as e:
-        print(f"opspace: error: {e}", file=sys.stderr)
+        return args.func(args)
+    except (CliError, opspace.Error) as e:
+        print(f"opspace {args.command}: error: {_one_line(e)}", file=sys.stderr)
         return 2
-    return 0
+    except KeyboardInterrupt:
+        print("opspace: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":
