@@ -38,6 +38,7 @@ fn kinematics_allocates_nothing_after_setup() {
         let p = Vec3::new(0.1, 0.0, 0.0);
         let before = ALLOCS.load(Ordering::SeqCst);
         for _ in 0..10 {
+            kinematics::forward_kinematics_support(&m, &mut d, &q, f).unwrap();
             kinematics::forward_kinematics(&m, &mut d, &q).unwrap();
             kinematics::update_frames(&m, &mut d);
             kinematics::frame_jacobian(&m, &d, f, &p, Expressed::World, &mut j).unwrap();

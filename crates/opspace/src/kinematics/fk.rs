@@ -77,6 +77,42 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
     Ok(())
 }
 
+/// Forward kinematics of the bodies that support `frame` only: its body and that body's
+/// ancestors, which is all that [`frame_pose`] and [`super::frame_jacobian`] of this frame
+/// read. On a tree it is much cheaper than [`forward_kinematics`] (Talos's hand: 9 of 34
+/// bodies); on a chain it is the same work.
+///
+/// Reads `q` (nq, finite). Writes `data.li_m_i` and `data.o_m_i` of those bodies; the
+/// entries of the other bodies are left as they were (stale), so run
+/// [`forward_kinematics`] before anything that reads them.
+pub fn forward_kinematics_support(model: &Model, data: &mut Data, q: &[f64], frame: usize) -> Result<()> {
+    model.check_q(q)?;
+    model.check_frame(frame)?;
+    // The path root → body, collected leaf-first on the stack (no allocation); a path
+    // deeper than MAX_DEPTH falls back to the full pass (same result, more work).
+    const MAX_DEPTH: usize = 64;
+    let mut path = [0usize; MAX_DEPTH];
+    let mut n = 0;
+    let mut b = model.frames[frame].body;
+    while let Some(i) = b {
+        if n == MAX_DEPTH {
+            return forward_kinematics(model, data, q);
+        }
+        path[n] = i;
+        n += 1;
+        b = model.parent[i];
+    }
+    for &i in path[..n].iter().rev() {
+        let li = joint_transform(&model.joints[i], q);
+        data.o_m_i[i] = match model.parent[i] {
+            Some(p) => data.o_m_i[p].compose(&li),
+            None => li,
+        };
+        data.li_m_i[i] = li;
+    }
+    Ok(())
+}
+
 /// The joint's velocity `S q̇` in world axes at the world origin; needs `data.o_m_i`.
 #[inline]
 pub(crate) fn joint_velocity_world(j: &Joint, o_m_i: &Transform, v: &[f64]) -> Motion {

@@ -7,7 +7,7 @@
 
 use crate::data::Data;
 use crate::error::{Error, Result};
-use crate::model::{JointKind, Model};
+use crate::model::{AxisKind, JointKind, Model};
 use crate::spatial::{Mat3, Motion, Transform, Vec3};
 use nalgebra::{Dyn, Matrix, StorageMut, Vector6};
 
@@ -79,10 +79,23 @@ fn write_col<S: StorageMut<f64, Dyn, Dyn>>(out: &mut Matrix<f64, Dyn, Dyn, S>, c
     }
 }
 
+/// The world direction `R a` of a joint axis `a` (R: the body's world rotation), a column
+/// of R for a coordinate axis.
+#[inline(always)]
+fn world_axis(r: &Mat3, kind: AxisKind, axis: &Vec3) -> Vec3 {
+    match kind {
+        AxisKind::X => r.column(0).into_owned(),
+        AxisKind::Y => r.column(1).into_owned(),
+        AxisKind::Z => r.column(2).into_owned(),
+        AxisKind::General => r * axis,
+    }
+}
+
 /// Jacobian of the point `point` (coordinates in the frame) of frame `frame`.
 ///
-/// Needs [`super::forward_kinematics`]. Writes all of `out` (6 × nv); columns of
-/// joints that do not move the frame are zero.
+/// Needs [`super::forward_kinematics`] (or [`super::forward_kinematics_support`] of this
+/// frame: only the poses of the bodies that support the frame are read). Writes all of
+/// `out` (6 × nv); columns of joints that do not move the frame are zero.
 pub fn frame_jacobian<S: StorageMut<f64, Dyn, Dyn>>(
     model: &Model,
     data: &Data,
@@ -93,24 +106,34 @@ pub fn frame_jacobian<S: StorageMut<f64, Dyn, Dyn>>(
 ) -> Result<()> {
     check_out(model, out)?;
     let (x, p) = frame_and_point(model, data, frame, point)?;
-    out.fill(0.0);
     let rt: Mat3 = x.rot.transpose();
+    let zero = Vec3::zeros();
+    // Every column is written once: the support's columns below, the others zeroed in the
+    // gaps between them (dofs are numbered in body order, so the columns of the bodies
+    // between a support body and its child on the path are exactly those of bodies that do
+    // not support the frame). Cheaper than `out.fill(0.0)` (nalgebra's element iterator
+    // over a generic, possibly strided view) followed by the writes.
+    let mut hi = model.nv; // columns hi.. are written
     let mut b = model.frames[frame].body;
     // Direct formulas (ω × (p − o) for revolute columns) keep round-off independent of the
     // distance from the world origin.
     while let Some(i) = b {
         let j = &model.joints[i];
         let xi = &data.o_m_i[i];
+        for c in j.idx_v + j.nv..hi {
+            write_col(out, c, &zero, &zero);
+        }
+        hi = j.idx_v;
         let mut put = |c: usize, lin: Vec3, ang: Vec3| match expressed {
             Expressed::World => write_col(out, c, &lin, &ang),
             Expressed::Local => write_col(out, c, &(rt * lin), &(rt * ang)),
         };
         match j.kind {
             JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
-                let w = xi.rot * axis;
+                let w = world_axis(&xi.rot, j.axis_kind, &axis);
                 put(j.idx_v, w.cross(&(p - xi.trans)), w);
             }
-            JointKind::Prismatic { axis } => put(j.idx_v, xi.rot * axis, Vec3::zeros()),
+            JointKind::Prismatic { axis } => put(j.idx_v, world_axis(&xi.rot, j.axis_kind, &axis), Vec3::zeros()),
             JointKind::Floating => {
                 let d = p - xi.trans;
                 for k in 0..3 {
@@ -122,6 +145,9 @@ pub fn frame_jacobian<S: StorageMut<f64, Dyn, Dyn>>(
             JointKind::Fixed => {}
         }
         b = model.parent[i];
+    }
+    for c in 0..hi {
+        write_col(out, c, &zero, &zero);
     }
     Ok(())
 }
