@@ -2,13 +2,15 @@
 // comparison driven by benchmarks/run_all.py (which builds this file with build.sh).
 //
 //   bench URDF [--free-flyer] [--frame NAME] [--inputs FILE] [--budget SECONDS] [--name NAME]
+//         [--only OP,OP] [--iters N]
 //
 // Loads the URDF (with a free-flyer root joint if asked), reads fixed states from FILE
 // (written by run_all.py in Pinocchio's layout: a line "N nq nv", then N lines of
 // q (nq) v (nv) a (nv) tau (nv)) or, without FILE, makes 64 states itself (seeded), and
 // times each operation over those states, cycling through them. Prints one JSON object:
 // per operation the median, minimum and spread of the per-call time in nanoseconds over
-// the samples taken within the time budget.
+// the samples taken within the time budget. With --iters N each operation is instead run
+// N times untimed inside bench_run_iters (for valgrind --tool=callgrind instruction counts).
 //
 // Operations (same work as the opspace rows they are compared with):
 //   fk        forwardKinematics(q): placements of every joint
@@ -105,8 +107,20 @@ static Stats measure(const std::function<void(size_t)> &f, size_t nstates, doubl
   return Stats{q(0.5), per_call.front(), q(0.25), q(0.75), per_call.size(), iters};
 }
 
+// Runs `f` n times on states 0, 1, ... (cycling). Not inlined, so that
+// `valgrind --tool=callgrind --toggle-collect='*bench_run_iters*'` counts exactly these calls.
+__attribute__((noinline)) void bench_run_iters(const std::function<void(size_t)> &f, size_t nstates, size_t n) {
+  size_t k = 0;
+  for (size_t i = 0; i < n; ++i) {
+    f(k);
+    k = (k + 1 == nstates) ? 0 : k + 1;
+  }
+  clobber();
+}
+
 static void usage() {
-  std::cerr << "usage: bench URDF [--free-flyer] [--frame NAME] [--inputs FILE] [--budget SECONDS] [--name NAME]\n";
+  std::cerr << "usage: bench URDF [--free-flyer] [--frame NAME] [--inputs FILE] [--budget SECONDS] [--name NAME]"
+               " [--only OP,OP] [--iters N]\n";
   std::exit(2);
 }
 
@@ -115,6 +129,7 @@ int main(int argc, char **argv) {
   std::string urdf = argv[1], frame_name, inputs, name = "robot", only;
   bool free_flyer = false;
   double budget = 0.2;
+  long iters = 0;  // > 0: run each operation this many times, untimed (for instruction counts)
   for (int i = 2; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -127,6 +142,7 @@ int main(int argc, char **argv) {
     else if (a == "--budget") budget = std::atof(next().c_str());
     else if (a == "--name") name = next();
     else if (a == "--only") only = next();
+    else if (a == "--iters") iters = std::atol(next().c_str());
     else usage();
   }
 
@@ -254,6 +270,12 @@ int main(int argc, char **argv) {
   bool first = true;
   for (auto &op : ops) {
     if (!only.empty() && ("," + only + ",").find("," + op.first + ",") == std::string::npos) continue;
+    if (iters > 0) {
+      bench_run_iters(op.second, ns, (size_t)iters);
+      js << (first ? "" : ", ") << "\"" << op.first << "\": {\"iters\": " << iters << "}";
+      first = false;
+      continue;
+    }
     Stats s = measure(op.second, ns, budget);
     js << (first ? "" : ", ") << "\"" << op.first << "\": {\"median_ns\": " << s.median_ns << ", \"min_ns\": " << s.min_ns
        << ", \"p25_ns\": " << s.p25_ns << ", \"p75_ns\": " << s.p75_ns << ", \"samples\": " << s.samples

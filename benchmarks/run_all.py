@@ -1,0 +1,635 @@
+#!/usr/bin/env python3
+"""Side-by-side speed of opspace and Pinocchio, in one run, on the same models and states.
+
+    python benchmarks/run_all.py [--rounds 5] [--budget 0.15] [--robots panda,talos]
+                                 [--skip-cpp] [--skip-python] [--instructions] [--out FILE]
+
+What it runs (see benchmarks/RESULTS.md for the last results and how to read them):
+
+1. Rust vs C++. Builds benchmarks/pinocchio_cpp (build.sh: Pinocchio 4.1 from the `pin`
+   wheel, header-only and shipped-library builds) and the opspace bench binary
+   crates/opspace/benches/compare.rs (`cargo bench --no-run`, the release profile).
+   Both load the same example-robot-data URDF (Talos with a free-flyer root) and read the
+   same fixed states (written here, converted between the two layouts), and time the
+   same operations with the same harness. Rows are measured interleaved: for each round,
+   robot and operation, each implementation runs in turn (the order rotates every
+   round), so that the load of the shared machine hits all columns alike; a cell is the
+   median over rounds of each run's median per-call time.
+   With --instructions, also counts instructions per call under
+   `valgrind --tool=callgrind` (independent of the machine's load).
+2. Python. In this process, opspace's Python API against pin's, per call, alternating
+   A B A B in blocks, medians; a batch of 10,000 states against a Python loop; and one
+   operational-space control tick built from each.
+
+Prints one table with ratios opspace / Pinocchio (< 1: opspace is faster) and writes
+benchmarks/RESULTS.md (machine, date, flags, numbers). Speed is never asserted.
+"""
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import shutil
+import statistics
+import subprocess
+import sys
+import sysconfig
+import tempfile
+import time
+
+# One BLAS thread: a control tick is single-threaded, and on a loaded 2-core machine
+# OpenBLAS's spinning worker threads make numpy's small inverses erratic.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+CPP_DIR = os.path.join(HERE, "pinocchio_cpp")
+CPP_BUILD = os.path.join(CPP_DIR, "build")
+
+# Robot, URDF (relative to example-robot-data's robots/), free-flyer root, task frame.
+ROBOTS = {
+    "panda": ("panda_description/urdf/panda.urdf", False, "panda_hand_tcp"),
+    "talos": ("talos_data/robots/talos_reduced.urdf", True, "arm_left_7_link"),
+}
+OPS = ["fk", "fk_jac", "rnea", "crba", "aba", "gravity", "lambda"]
+OP_LABEL = {
+    "fk": "forward kinematics",
+    "fk_jac": "FK + frame Jacobian",
+    "rnea": "RNEA (inverse dynamics)",
+    "crba": "CRBA (A, symmetric)",
+    "aba": "ABA (forward dynamics)",
+    "gravity": "gravity g(q)",
+    "lambda": "Λ route",
+}
+# Pinocchio 4.1 C++ times on this machine named by the issues (µs), for reference.
+ISSUE_REF = {
+    ("panda", "fk"): 0.26,
+    ("panda", "fk_jac"): 0.35,
+    ("panda", "rnea"): 0.83,
+    ("panda", "crba"): 0.56,
+    ("panda", "aba"): 1.6,
+    ("panda", "lambda"): 2.2,
+    ("talos", "rnea"): 5.5,
+    ("talos", "crba"): 4.1,
+    ("talos", "aba"): 10.9,
+}
+NSTATES = 64
+
+
+def log(*a):
+    print(*a, file=sys.stderr, flush=True)
+
+
+def erd_robots_dir():
+    for key in ("purelib", "platlib"):
+        d = os.path.join(sysconfig.get_paths()[key], "cmeel.prefix", "share", "example-robot-data", "robots")
+        if os.path.isdir(d):
+            return d
+    for p in sys.path:
+        d = os.path.join(p, "cmeel.prefix", "share", "example-robot-data", "robots")
+        if os.path.isdir(d):
+            return d
+    sys.exit("example-robot-data is not installed (pip install example-robot-data)")
+
+
+# ---------------------------------------------------------------- builds
+
+
+def build_cpp(force=False):
+    src = os.path.join(CPP_DIR, "bench.cpp")
+    bins = [os.path.join(CPP_BUILD, b) for b in ("bench_hdr", "bench_lib")]
+    if force or not all(os.path.exists(b) and os.path.getmtime(b) >= os.path.getmtime(src) for b in bins):
+        log("building the Pinocchio C++ benchmark (a few minutes) ...")
+        subprocess.run(["bash", os.path.join(CPP_DIR, "build.sh"), CPP_BUILD], check=True)
+    flags = open(os.path.join(CPP_BUILD, "FLAGS")).read().strip() if os.path.exists(os.path.join(CPP_BUILD, "FLAGS")) else "?"
+    return {"pin_hdr": bins[0], "pin_lib": bins[1]}, flags
+
+
+def build_rust():
+    log("building the opspace bench binary (cargo bench --no-run --bench compare) ...")
+    out = subprocess.run(
+        ["cargo", "bench", "-p", "opspace", "--bench", "compare", "--no-run", "--message-format=json"],
+        cwd=ROOT, check=True, stdout=subprocess.PIPE, text=True,
+    ).stdout
+    exe = None
+    for line in out.splitlines():
+        try:
+            msg = json.loads(line)
+        except ValueError:
+            continue
+        if msg.get("reason") == "compiler-artifact" and msg.get("target", {}).get("name") == "compare" and msg.get("executable"):
+            exe = msg["executable"]
+    if not exe:
+        sys.exit("could not find the compare bench executable in cargo's output")
+    return exe
+
+
+# ---------------------------------------------------------------- states
+
+
+def pin_model(urdf, free_flyer):
+    import pinocchio as pin
+
+    return pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer()) if free_flyer else pin.buildModelFromUrdf(urdf)
+
+
+def pin_states(model, n, seed=0):
+    """n states in Pinocchio's layout: q uniform within finite limits (a free-flyer: position
+    in [-1, 1]^3, a uniform random unit quaternion; an unbounded revolute: angle in [-pi, pi]),
+    v, a, tau uniform in [-1, 1]."""
+    rng = np.random.default_rng(seed)
+    Q, V, A, T = [], [], [], []
+    for _ in range(n):
+        q = np.zeros(model.nq)
+        for j in model.joints[1:]:
+            i, sn = j.idx_q, j.shortname()
+            if "FreeFlyer" in sn:
+                q[i : i + 3] = rng.uniform(-1, 1, 3)
+                x = rng.normal(size=4)
+                q[i + 3 : i + 7] = x / np.linalg.norm(x)  # (x, y, z, w)
+            elif "RUB" in sn:
+                a = rng.uniform(-np.pi, np.pi)
+                q[i : i + 2] = [np.cos(a), np.sin(a)]
+            else:
+                for k in range(j.nq):
+                    lo, hi = model.lowerPositionLimit[i + k], model.upperPositionLimit[i + k]
+                    if not (np.isfinite(lo) and np.isfinite(hi)) or hi <= lo:
+                        lo, hi = -np.pi, np.pi
+                    q[i + k] = rng.uniform(lo, hi)
+        Q.append(q)
+        V.append(rng.uniform(-1, 1, model.nv))
+        A.append(rng.uniform(-1, 1, model.nv))
+        T.append(rng.uniform(-1, 1, model.nv))
+    return Q, V, A, T
+
+
+def to_opspace(model, desc, Q, V, A, T):
+    """Pinocchio-layout states to opspace's, joint by joint by name (opspace: scalar-first
+    quaternion, continuous joints one angle)."""
+    pj = {model.names[i]: model.joints[i] for i in range(1, model.njoints)}
+    out = ([], [], [], [])
+    for q, v, a, t in zip(Q, V, A, T):
+        qo, vo, ao, to = [], [], [], []
+        for jd in desc["joints"]:
+            j = pj[jd["name"]]
+            qs, vs = q[j.idx_q : j.idx_q + j.nq], slice(j.idx_v, j.idx_v + j.nv)
+            if jd["kind"] == "floating":
+                qo += list(qs[:3]) + [qs[6], qs[3], qs[4], qs[5]]
+            elif jd["kind"] == "continuous":
+                qo.append(float(np.arctan2(qs[1], qs[0])))
+            else:
+                qo += list(qs)
+            vo += list(v[vs])
+            ao += list(a[vs])
+            to += list(t[vs])
+        for lst, x in zip(out, (qo, vo, ao, to)):
+            lst.append(np.array(x))
+    return out
+
+
+def write_states(path, Q, V, A, T):
+    with open(path, "w") as f:
+        f.write(f"{len(Q)} {len(Q[0])} {len(V[0])}\n")
+        for row in zip(Q, V, A, T):
+            f.write(" ".join(repr(float(x)) for x in np.concatenate(row)) + "\n")
+
+
+# ---------------------------------------------------------------- native runs
+
+
+def run_native(cmd):
+    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed ({r.returncode}): {r.stderr.strip()}")
+    return json.loads(r.stdout)
+
+
+def native_commands(impls, robot_args):
+    """impl -> base command (URDF, frame, states file) for one robot."""
+    urdf, ff, frame, pin_file, ops_file = robot_args
+    cmds = {}
+    for name, exe in impls.items():
+        if name == "rust":
+            cmds[name] = [exe, "--urdf", urdf] + (["--free-flyer"] if ff else []) + ["--frame", frame, "--inputs", ops_file]
+        else:
+            cmds[name] = [exe, urdf] + (["--free-flyer"] if ff else []) + ["--frame", frame, "--inputs", pin_file]
+    return cmds
+
+
+def op_args(impl, op):
+    # Pinocchio's crba and aba are timed in both conventions; the faster counts.
+    if impl != "rust" and op in ("crba", "aba"):
+        return f"{op},{op}_local"
+    return op
+
+
+def op_value(impl, op, res, key="median_ns"):
+    r = res["results"]
+    if impl != "rust" and op in ("crba", "aba"):
+        return min(r[op][key], r[op + "_local"][key]), ("world" if r[op][key] <= r[op + "_local"][key] else "local")
+    return r[op][key], None
+
+
+def native_rounds(impls, robots_args, rounds, budget):
+    """times[robot][op][impl] = list of per-round medians (ns); conv[robot][op][impl] = conventions."""
+    times, conv = {}, {}
+    order = list(impls)
+    for r in range(rounds):
+        for robot, args in robots_args.items():
+            cmds = native_commands(impls, args)
+            for op in OPS:
+                seq = order[r % len(order):] + order[: r % len(order)]
+                for impl in seq:
+                    res = run_native(cmds[impl] + ["--budget", str(budget), "--only", op_args(impl, op)])
+                    v, c = op_value(impl, op, res)
+                    times.setdefault(robot, {}).setdefault(op, {}).setdefault(impl, []).append(v)
+                    if c:
+                        conv.setdefault(robot, {}).setdefault(op, {}).setdefault(impl, []).append(c)
+        log(f"  round {r + 1}/{rounds} done")
+    return times, conv
+
+
+def instruction_counts(impls, robots_args, n=2000):
+    """Instructions per call under callgrind (only inside bench_run_iters)."""
+    if not shutil.which("valgrind"):
+        log("valgrind not found: no instruction counts")
+        return {}
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for robot, args in robots_args.items():
+            cmds = native_commands(impls, args)
+            for op in OPS:
+                for impl, cmd in cmds.items():
+                    counts = []
+                    subops = op_args(impl, op).split(",")
+                    for sub in subops:
+                        cg = os.path.join(tmp, "cg.out")
+                        run = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}", "--toggle-collect=*bench_run_iters*"]
+                        r = subprocess.run(run + cmd + ["--only", sub, "--iters", str(n)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                        if r.returncode != 0:
+                            raise RuntimeError(f"callgrind run failed: {r.stderr[-2000:]}")
+                        total = None
+                        for line in open(cg):
+                            if line.startswith("summary:") or line.startswith("totals:"):
+                                total = int(line.split()[1])
+                        counts.append(total / n)
+                    out.setdefault(robot, {}).setdefault(op, {})[impl] = min(counts)
+            log(f"  instruction counts for {robot} done")
+    return out
+
+
+# ---------------------------------------------------------------- Python level
+
+
+def _block(fn, args_list):
+    t0 = time.perf_counter_ns()
+    for a in args_list:
+        fn(*a)
+    return (time.perf_counter_ns() - t0) / len(args_list)
+
+
+def py_pair(fa, aa, fb, ab, reps=15, block_s=0.01):
+    """Per-call times (ns) of fa(*aa[i]) and fb(*ab[i]), measured in alternating blocks
+    (A B, then B A, ...), medians over reps."""
+    n = len(aa)
+    t = _block(fa, aa) * n + _block(fb, ab) * n  # warm-up + calibration
+    per = t / (2 * n)
+    mult = max(1, int(block_s * 1e9 / max(per, 1.0) / n))
+    la, lb = aa * mult, ab * mult
+    ta, tb = [], []
+    for r in range(reps):
+        if r % 2 == 0:
+            ta.append(_block(fa, la))
+            tb.append(_block(fb, lb))
+        else:
+            tb.append(_block(fb, lb))
+            ta.append(_block(fa, la))
+    return statistics.median(ta), statistics.median(tb)
+
+
+def python_level(robots_states, reps, batch_n=10000):
+    """Returns rows: (robot, label, opspace ns, pin ns, note), the batch rows and the tick row."""
+    import pinocchio as pin
+    import opspace
+
+    rows, batch_rows, tick_rows = [], [], []
+    LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    for robot, (urdf, ff, frame, pst, ost) in robots_states.items():
+        m = pin_model(urdf, ff)
+        d = m.createData()
+        fid = m.getFrameId(frame)
+        rb = opspace.Robot.from_urdf(urdf, floating_base=ff)
+        Qp, Vp, Ap, Tp = pst
+        Qo, Vo, Ao, To = ost
+        has_dyn = hasattr(rb, "mass_matrix")
+
+        def pin_pose(q):
+            pin.forwardKinematics(m, d, q)
+            return pin.updateFramePlacement(m, d, fid).homogeneous
+
+        cases = [
+            ("frame pose (4×4)", rb.frame_pose, [(q, frame) for q in Qo], pin_pose, [(q,) for q in Qp],
+             "pin: forwardKinematics + updateFramePlacement + .homogeneous"),
+            ("frame Jacobian", rb.jacobian, [(q, frame) for q in Qo],
+             lambda q: pin.computeFrameJacobian(m, d, q, fid, LWA), [(q,) for q in Qp],
+             "pin: computeFrameJacobian(LOCAL_WORLD_ALIGNED)"),
+        ]
+        if has_dyn:
+            cases += [
+                ("mass matrix", rb.mass_matrix, [(q,) for q in Qo], lambda q: pin.crba(m, d, q), [(q,) for q in Qp],
+                 "pin: crba, upper triangle only (not symmetrised)"),
+                ("inverse dynamics", rb.inverse_dynamics, list(zip(Qo, Vo, Ao)), lambda q, v, a: pin.rnea(m, d, q, v, a),
+                 list(zip(Qp, Vp, Ap)), "pin: rnea"),
+                ("forward dynamics", rb.forward_dynamics, list(zip(Qo, Vo, To)), lambda q, v, t: pin.aba(m, d, q, v, t),
+                 list(zip(Qp, Vp, Tp)), "pin: aba"),
+                ("gravity g(q)", rb.gravity, [(q,) for q in Qo], lambda q: pin.computeGeneralizedGravity(m, d, q),
+                 [(q,) for q in Qp], "pin: computeGeneralizedGravity"),
+            ]
+        for label, fa, aa, fb, ab, note in cases:
+            ta, tb = py_pair(fa, aa, fb, ab, reps=reps)
+            rows.append((robot, label, ta, tb, note))
+
+        # batch of 10,000 states vs a Python loop
+        rng = np.random.default_rng(1)
+        idx = rng.integers(0, len(Qo), batch_n)
+        QB = np.array([Qo[i] for i in idx])
+        QBp = [Qp[i] for i in idx]
+        QBo = [Qo[i] for i in idx]
+        batch_cases = [("frame Jacobian", lambda: rb.jacobian(QB, frame), lambda: [rb.jacobian(q, frame) for q in QBo],
+                        lambda: [pin.computeFrameJacobian(m, d, q, fid, LWA) for q in QBp])]
+        if has_dyn:
+            batch_cases.append(("mass matrix", lambda: rb.mass_matrix(QB), lambda: [rb.mass_matrix(q) for q in QBo],
+                                lambda: [pin.crba(m, d, q) for q in QBp]))
+        for label, fbatch, floop, fpin in batch_cases:
+            tb_, tl_, tp_ = [], [], []
+            for r in range(max(3, reps // 3)):
+                for f, acc in ((fbatch, tb_), (floop, tl_), (fpin, tp_)) if r % 2 == 0 else ((fpin, tp_), (floop, tl_), (fbatch, tb_)):
+                    t0 = time.perf_counter_ns()
+                    f()
+                    acc.append((time.perf_counter_ns() - t0) / batch_n)
+            batch_rows.append((robot, label, statistics.median(tb_), statistics.median(tl_), statistics.median(tp_)))
+
+        # one operational-space control tick (Panda only: the issue's target)
+        if robot == "panda":
+            tick_rows += control_tick(m, d, fid, rb, frame, pst, ost, reps)
+    return rows, batch_rows, tick_rows
+
+
+def control_tick(m, d, fid, rb, frame, pst, ost, reps):
+    """One operational-space control tick: Λ, μ, p, J̄, N of the frame's 6-D task and the
+    torque Γ = Jᵀ(Λ F* + μ + p) + Nᵀ Γ0 (PD goal on position and direction-cosine error, a
+    damped posture task in the nullspace). pin + numpy against opspace (+ numpy for the
+    same torque assembly), on the same states."""
+    import pinocchio as pin
+
+    LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    nv = m.nv
+    kp, kv, kq, dq = 100.0, 20.0, 10.0, 2.0
+    xd = np.array([0.4, 0.1, 0.5])
+    Rd = np.eye(3)
+    Qp, Vp, _, _ = pst
+    Qo, Vo, _, _ = ost
+    q0p, q0o = Qp[0].copy(), Qo[0].copy()
+    eye = np.eye(nv)
+    zero = np.zeros(nv)
+
+    def torque(x, R, xdot, Lam, mu, p, J, N, q, v, q0):
+        # δφ = −½ Σ r_i × r_di (direction cosines), as in the notes
+        dphi = -0.5 * (np.cross(R[:, 0], Rd[:, 0]) + np.cross(R[:, 1], Rd[:, 1]) + np.cross(R[:, 2], Rd[:, 2]))
+        err = np.concatenate((x - xd, dphi))
+        F = Lam @ (-kp * err - kv * xdot) + mu + p
+        G0 = -kq * (q[-nv:] - q0[-nv:]) - dq * v
+        return J.T @ F + N.T @ G0
+
+    def pin_tick(q, v):
+        M = pin.crba(m, d, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        nle = pin.nonLinearEffects(m, d, q, v)
+        g = pin.computeGeneralizedGravity(m, d, q)
+        J = pin.computeFrameJacobian(m, d, q, fid, LWA)
+        pin.forwardKinematics(m, d, q, v, zero)
+        X = pin.updateFramePlacement(m, d, fid)
+        xdot = pin.getFrameVelocity(m, d, fid, LWA).vector
+        h = pin.getFrameClassicalAcceleration(m, d, fid, LWA).vector
+        Minv = np.linalg.inv(M)
+        MJt = Minv @ J.T
+        Lam = np.linalg.inv(J @ MJt)
+        Jbar = MJt @ Lam
+        mu = Jbar.T @ (nle - g) - Lam @ h
+        p = Jbar.T @ g
+        N = eye - Jbar @ J
+        return torque(X.translation, X.rotation, xdot, Lam, mu, p, J, N, q, v, q0p)
+
+    rows = []
+    if hasattr(rb, "opspace_dynamics"):
+
+        def ops_tick(q, v):
+            od = rb.opspace_dynamics(q, v, frame)
+            T = rb.frame_pose(q, frame)
+            J = rb.jacobian(q, frame)
+            xdot = rb.frame_velocity(q, v, frame)
+            return torque(T[:3, 3], T[:3, :3], xdot, od.Lambda, od.mu, od.p, J, od.N, q, v, q0o)
+
+        # the two ticks agree (same physics, both layouts are the same for the Panda)
+        a, b = ops_tick(Qo[1], Vo[1]), pin_tick(Qp[1], Vp[1])
+        agree = float(np.max(np.abs(a - b)) / (1 + np.max(np.abs(b))))
+        ta, tb = py_pair(ops_tick, list(zip(Qo, Vo)), pin_tick, list(zip(Qp, Vp)), reps=reps)
+        rows.append(("panda", "control tick (Python)", ta, tb, f"opspace_dynamics + pose/J/velocity + numpy torque; max rel. difference of Γ {agree:.1e}"))
+    else:
+        tb = py_pair(pin_tick, list(zip(Qp, Vp)), pin_tick, list(zip(Qp, Vp)), reps=reps)[0]
+        rows.append(("panda", "control tick (Python)", None, tb, "opspace_dynamics not bound in this build"))
+    return rows
+
+
+# ---------------------------------------------------------------- report
+
+
+def machine_info():
+    cpu = "?"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+
+    def ver(cmd):
+        try:
+            return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True).stdout.splitlines()[0]
+        except (OSError, IndexError):
+            return "?"
+
+    import pinocchio
+    from importlib import metadata
+
+    try:
+        erd = metadata.version("example-robot-data")
+    except metadata.PackageNotFoundError:
+        erd = "?"
+    return {
+        "erd": erd,
+        "date": datetime.datetime.now().strftime("%Y-%m-%d %H:%M"),
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "kernel": platform.release(),
+        "load": os.getloadavg(),
+        "rustc": ver(["rustc", "--version"]),
+        "gxx": ver(["g++", "--version"]),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "pinocchio": pinocchio.__version__,
+    }
+
+
+def us(ns):
+    return "—" if ns is None else f"{ns / 1000:.3f}"
+
+
+def ratio(a, b):
+    return "—" if a is None or b is None else f"{a / b:.2f}"
+
+
+def report(info, flags, times, conv, instr, py_rows, batch_rows, tick_rows, rounds, budget, load_end):
+    L = []
+    L.append("# opspace vs Pinocchio: measured side by side\n")
+    L.append("Written by `python benchmarks/run_all.py` (do not edit by hand; rerun it).\n")
+    L.append(f"- Date: {info['date']}; machine: {info['cpu']}, {info['cores']} cores, Linux {info['kernel']}.")
+    L.append(f"- The machine is shared: other jobs (builds and tests of other agents) ran during the "
+             f"measurement; load average {info['load'][0]:.1f} at the start, {load_end[0]:.1f} at the end on "
+             f"{info['cores']} cores. Absolute times are therefore inflated and noisy; the ratios are the "
+             "meaningful numbers, because every row is measured interleaved (each round runs the "
+             "implementations in turn, the order rotating, and a cell is the median over "
+             f"{rounds} rounds of each run's median over ~{budget} s of 0.5 ms samples).")
+    L.append(f"- Toolchains: {info['rustc']}; {info['gxx']}; Python {info['python']}, numpy {info['numpy']}, "
+             f"Pinocchio {info['pinocchio']} (PyPI `pin`), Eigen 3.4.0 (Debian).")
+    L.append(f"- Flags: opspace: cargo's release profile (opt-level 3, codegen-units 1, thin LTO), no "
+             f"target-cpu (baseline x86-64). Pinocchio C++: g++ `{flags}` (no -march=native, to match rustc), "
+             "two builds of the same source: *hdr* compiles Pinocchio's templates here; *lib* uses the "
+             "explicit instantiations of the shipped libpinocchio_default.so (GCC 14, baseline x86-64) where "
+             "their signature matches (RNEA, CRBA, ABA, gravity; FK and the frame Jacobian are inlined from "
+             "the headers in both builds). The ratio is against the faster of the two builds.")
+    L.append(f"- Inputs: {NSTATES} fixed random states per robot (seed 0; q within limits, v, q̈, Γ in [-1, 1]), "
+             "the same for both libraries (converted between the layouts), each call on the next state.")
+    L.append(f"- Models: example-robot-data {info['erd']} URDFs: Panda (panda.urdf, nq = nv = 9 with the two finger "
+             "joints; task frame panda_hand_tcp) and Talos (talos_reduced.urdf with a free-flyer, nq = 39, "
+             "nv = 38; task frame arm_left_7_link).\n")
+
+    L.append("## Rust core vs Pinocchio C++ (µs per call, median)\n")
+    hdr = "| robot | operation | opspace Rust | Pinocchio hdr | Pinocchio lib | ratio opspace/Pinocchio | issue's Pinocchio ref |"
+    if instr:
+        hdr += " instr. opspace | instr. Pinocchio | instr. ratio |"
+    L.append(hdr)
+    L.append("|" + "---|" * (hdr.count("|") - 1))
+    for robot in times:
+        for op in OPS:
+            t = times[robot].get(op, {})
+            med = {k: statistics.median(v) for k, v in t.items()}
+            pins = [med[k] for k in ("pin_hdr", "pin_lib") if k in med]
+            best = min(pins) if pins else None
+            ref = ISSUE_REF.get((robot, op))
+            label = OP_LABEL[op]
+            c = conv.get(robot, {}).get(op, {})
+            if c:
+                convs = sorted({x for v in c.values() for x in v})
+                label += f" (Pinocchio {'/'.join(convs)} conv.)"
+            row = (f"| {robot} | {label} | {us(med.get('rust'))} | {us(med.get('pin_hdr'))} | {us(med.get('pin_lib'))} | "
+                   f"**{ratio(med.get('rust'), best)}** | {ref if ref else ''} |")
+            if instr:
+                ic = instr.get(robot, {}).get(op, {})
+                ipin = min([ic[k] for k in ("pin_hdr", "pin_lib") if k in ic], default=None)
+                ir = ic.get("rust")
+                row += f" {'' if ir is None else f'{ir:.0f}'} | {'' if ipin is None else f'{ipin:.0f}'} | {ratio(ir, ipin)} |"
+            L.append(row)
+    L.append("")
+    L.append("Operations: *forward kinematics* = every body's world pose; *FK + frame Jacobian* = the 6 × nv "
+             "Jacobian of the task frame's origin in world axes from q (Pinocchio: computeFrameJacobian with "
+             "LOCAL_WORLD_ALIGNED, which runs its own forward pass over the frame's support only); *CRBA* = "
+             "A(q) full and symmetric (Pinocchio's upper triangle copied down); *Λ route* = Λ of the task "
+             "frame from q (Pinocchio: computeMinverse + computeFrameJacobian + J A⁻¹ Jᵀ + Cholesky + Λ "
+             "from it; opspace: CRBA + sparse LTDL factor + frame Jacobian + (J L⁻¹) D⁻¹ (J L⁻¹)ᵀ + 6 × 6 "
+             "Cholesky + Λ). Pinocchio's CRBA and ABA are timed in both its LOCAL and WORLD conventions "
+             "and the faster is used.\n")
+
+    if py_rows:
+        L.append("## Python API, per call (µs, median of alternating blocks)\n")
+        L.append("| robot | call | opspace | pin | ratio opspace/pin | what pin runs |")
+        L.append("|---|---|---|---|---|---|")
+        for robot, label, ta, tb, note in py_rows + tick_rows:
+            L.append(f"| {robot} | {label} | {us(ta)} | {us(tb)} | **{ratio(ta, tb)}** | {note} |")
+        L.append("")
+    if batch_rows:
+        L.append("## Python, a batch of 10,000 states (µs per state)\n")
+        L.append(f"| robot | call | opspace batch ({info['cores']} cores) | opspace Python loop | pin Python loop | loop / batch | pin loop / batch |")
+        L.append("|---|---|---|---|---|---|---|")
+        for robot, label, tb_, tl_, tp_ in batch_rows:
+            L.append(f"| {robot} | {label} | {us(tb_)} | {us(tl_)} | {us(tp_)} | {tl_ / tb_:.2f} | {tp_ / tb_:.2f} |")
+        L.append("")
+    return "\n".join(L)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--budget", type=float, default=0.15, help="seconds of samples per run")
+    ap.add_argument("--robots", default="panda,talos")
+    ap.add_argument("--skip-cpp", action="store_true", help="no C++ column (no build)")
+    ap.add_argument("--skip-python", action="store_true")
+    ap.add_argument("--rebuild-cpp", action="store_true")
+    ap.add_argument("--instructions", action="store_true", help="also count instructions with callgrind")
+    ap.add_argument("--py-reps", type=int, default=15)
+    ap.add_argument("--out", default=os.path.join(HERE, "RESULTS.md"))
+    ap.add_argument("--json", default=None, help="also write the raw numbers here")
+    args = ap.parse_args()
+
+    info = machine_info()
+    robots_dir = erd_robots_dir()
+    robots = [r.strip() for r in args.robots.split(",") if r.strip()]
+    impls = {}
+    flags = "?"
+    if not args.skip_cpp:
+        cpp, flags = build_cpp(args.rebuild_cpp)
+        impls.update(cpp)
+    impls["rust"] = build_rust()
+
+    tmp = tempfile.mkdtemp(prefix="opspace_bench_")
+    robots_args, robots_states = {}, {}
+    for r in robots:
+        rel, ff, frame = ROBOTS[r]
+        urdf = os.path.join(robots_dir, rel)
+        m = pin_model(urdf, ff)
+        pst = pin_states(m, NSTATES)
+        desc = run_native([impls["rust"], "--urdf", urdf] + (["--free-flyer"] if ff else []) + ["--frame", frame, "--describe"])
+        ost = to_opspace(m, desc, *pst)
+        pf, of = os.path.join(tmp, f"{r}_pin.txt"), os.path.join(tmp, f"{r}_opspace.txt")
+        write_states(pf, *pst)
+        write_states(of, *ost)
+        robots_args[r] = (urdf, ff, frame, pf, of)
+        robots_states[r] = (urdf, ff, frame, pst, ost)
+
+    log(f"native rounds: {args.rounds} x {len(robots)} robots x {len(OPS)} operations x {len(impls)} implementations")
+    times, conv = native_rounds(impls, robots_args, args.rounds, args.budget)
+    instr = instruction_counts(impls, robots_args) if args.instructions else {}
+
+    py_rows, batch_rows, tick_rows = [], [], []
+    if not args.skip_python:
+        log("Python-level comparison ...")
+        py_rows, batch_rows, tick_rows = python_level(robots_states, args.py_reps)
+
+    text = report(info, flags, times, conv, instr, py_rows, batch_rows, tick_rows, args.rounds, args.budget, os.getloadavg())
+    print(text)
+    with open(args.out, "w") as f:
+        f.write(text + "\n")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"info": info, "times_ns": times, "instructions": instr, "python": py_rows, "batch": batch_rows, "tick": tick_rows}, f, indent=1)
+    shutil.rmtree(tmp, ignore_errors=True)
+    log(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
