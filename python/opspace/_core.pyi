@@ -1,0 +1,322 @@
+"""Type stubs of the compiled extension opspace._core (crates/opspace-py).
+
+Array arguments accept anything numpy converts to float64 (lists, arrays).
+Methods that take ``q`` are batchable: ``q`` of shape (N, nq) (and ``v`` of
+shape (N, nv) where taken) returns the results stacked on a leading axis N.
+"""
+
+from os import PathLike
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Type, TypeVar, Union
+
+import numpy as np
+import numpy.typing as npt
+
+_Array = npt.NDArray[np.float64]
+_ArrayLike = npt.ArrayLike
+_Frame = Union[str, int]
+_Path = Union[str, "PathLike[str]"]
+_R = TypeVar("_R", bound="Robot")
+
+__version__: str
+
+class ModelHandle:
+    """An opaque handle that carries a built model into ``Robot.__new__``."""
+
+class Robot:
+    """A robot model with its workspace (see ``opspace.Robot``)."""
+
+    def __init__(self, handle: ModelHandle) -> None:
+        """Internal: use Robot.from_urdf, from_urdf_string, from_dh or opspace.models.load."""
+    # ---- construction (io.rs)
+    @classmethod
+    def from_urdf(
+        cls: Type[_R], path: _Path, floating_base: bool = False, package_dirs: Optional[Sequence[_Path]] = None, balance_inertia: bool = False
+    ) -> _R:
+        """Loads a URDF file (``package_dirs``: folders for ``package://`` meshes)."""
+    @classmethod
+    def from_urdf_string(
+        cls: Type[_R],
+        xml: str,
+        floating_base: bool = False,
+        package_dirs: Optional[Sequence[_Path]] = None,
+        base_dir: Optional[_Path] = None,
+        balance_inertia: bool = False,
+    ) -> _R:
+        """Loads a URDF document from a string; ``base_dir`` resolves relative mesh names."""
+    @classmethod
+    def from_dh(
+        cls: Type[_R],
+        rows: Sequence[Union[Dict[str, Any], Sequence[float]]],
+        convention: str = "standard",
+        name: str = "dh_robot",
+        base: Optional[_ArrayLike] = None,
+        tool: Optional[_ArrayLike] = None,
+        gravity: Optional[Sequence[float]] = None,
+    ) -> _R:
+        """Builds a robot from a DH table ("standard" or "modified" convention); the tool frame is "ee"."""
+    # ---- model facts (robot.rs)
+    @property
+    def name(self) -> str:
+        """Name of the robot."""
+    @property
+    def nq(self) -> int:
+        """Size of the configuration vector q."""
+    @property
+    def nv(self) -> int:
+        """Size of the velocity vector v (degrees of freedom)."""
+    @property
+    def floating_base(self) -> bool:
+        """Whether the robot has a floating base (q[0:7] = position, scalar-first quaternion)."""
+    @property
+    def joint_names(self) -> List[str]:
+        """The joints that have coordinates, in q order (a floating base first)."""
+    @property
+    def frame_names(self) -> List[str]:
+        """Every frame: URDF links, joints, user frames."""
+    @property
+    def link_names(self) -> List[str]:
+        """Names of the link frames only."""
+    @property
+    def total_mass(self) -> float:
+        """Sum of the masses of all links (kg)."""
+    @property
+    def gravity_vector(self) -> _Array:
+        """Gravity in the world frame (m/s²), (3,)."""
+    @property
+    def lower_limits(self) -> _Array:
+        """Lower position limits (nq,); -inf where unbounded."""
+    @property
+    def upper_limits(self) -> _Array:
+        """Upper position limits (nq,); +inf where unbounded."""
+    @property
+    def velocity_limits(self) -> _Array:
+        """Velocity limits (nv,); inf where none."""
+    @property
+    def effort_limits(self) -> _Array:
+        """Effort (torque or force) limits (nv,); inf where none."""
+    @property
+    def body_masses(self) -> _Array:
+        """Masses of the bodies (after merging fixed links), in joint order."""
+    @property
+    def body_names(self) -> List[str]:
+        """Names of the moving bodies, in the order ``f_ext`` rows refer to."""
+    @property
+    def frames(self) -> List[Tuple[str, str, str]]:
+        """Every frame as (name, kind "link"/"joint"/"user", body link name or "world")."""
+    @property
+    def tree(self) -> List[Tuple[str, str, str, str]]:
+        """Every joint as (joint, kind, parent link, child link)."""
+    @property
+    def visuals(self) -> List[Dict[str, Any]]:
+        """Visual elements for viewers: dicts with frame, origin (4x4), type and its parameters, rgba."""
+    def summary(self) -> str:
+        """A readable summary of the model."""
+    def add_frame(self, name: str, parent: str, placement: Optional[_ArrayLike] = None) -> int:
+        """Adds a frame attached to ``parent`` at ``placement`` (4x4, default identity); returns its index."""
+    def frame_index(self, name: str) -> int:
+        """Index of a frame by name."""
+    # ---- configurations and kinematics (robot.rs)
+    def neutral(self) -> _Array:
+        """The neutral configuration (zeros clamped into limits; identity base pose)."""
+    def random_configuration(self, seed: int = 0, n: Optional[int] = None) -> _Array:
+        """A configuration drawn uniformly within the limits ((n, nq) with ``n``), reproducible by ``seed``."""
+    def integrate(self, q: _ArrayLike, v: _ArrayLike, dt: float = 1.0) -> _Array:
+        """``q ⊕ v·dt`` on the configuration manifold (quaternion-aware). Batchable."""
+    def difference(self, q0: _ArrayLike, q1: _ArrayLike) -> _Array:
+        """The velocity v with ``integrate(q0, v, 1) == q1``. Batchable."""
+    def frame_pose(self, q: _ArrayLike, frame: _Frame) -> _Array:
+        """World pose (4, 4) of ``frame`` at q. Batchable."""
+    def frame_poses(self, q: _ArrayLike) -> _Array:
+        """World poses of every frame (nframes, 4, 4), in ``frame_names`` order. Batchable."""
+    def jacobian(self, q: _ArrayLike, frame: _Frame, expressed: str = "world", point: Optional[_ArrayLike] = None) -> _Array:
+        """Jacobian (6, nv), rows [linear; angular], in "world" (⁰J) or "local" (¹J) axes. Batchable."""
+    def jacobian_dot_times_v(
+        self, q: _ArrayLike, v: _ArrayLike, frame: _Frame, expressed: str = "world", point: Optional[_ArrayLike] = None
+    ) -> _Array:
+        """J̇q̇ (6,): the classical acceleration of the point and the angular acceleration at q̈ = 0. Batchable."""
+    def jacobian_dot(self, q: _ArrayLike, v: _ArrayLike, frame: _Frame, expressed: str = "world", point: Optional[_ArrayLike] = None) -> _Array:
+        """J̇ (6, nv), the time derivative of the Jacobian. Batchable."""
+    def frame_velocity(self, q: _ArrayLike, v: _ArrayLike, frame: _Frame, expressed: str = "world", point: Optional[_ArrayLike] = None) -> _Array:
+        """Frame velocity J q̇ (6,) = [linear; angular]. Batchable."""
+    # ---- joint-space dynamics (dynamics.rs)
+    def mass_matrix(self, q: _ArrayLike) -> _Array:
+        """The joint-space inertia matrix A(q) (nv, nv), full and symmetric (CRBA). Batchable."""
+    def mass_matrix_inverse(self, q: _ArrayLike) -> _Array:
+        """A(q)⁻¹ (nv, nv), from the sparse LTDL factorization of A. Batchable."""
+    def coriolis_centrifugal(self, q: _ArrayLike, v: _ArrayLike) -> _Array:
+        """The centrifugal and Coriolis vector b(q, q̇) (nv,). Batchable."""
+    def gravity(self, q: _ArrayLike) -> _Array:
+        """The gravity vector g(q) (nv,), as in A q̈ + b + g = Γ. Batchable."""
+    def inverse_dynamics(self, q: _ArrayLike, v: _ArrayLike, a: _ArrayLike, f_ext: Optional[_ArrayLike] = None) -> _Array:
+        """Γ = A q̈ + b + g − Σ Jᵀ f_ext (RNEA); ``f_ext`` (nbodies, 6) body wrenches [force, moment]. Batchable."""
+    def forward_dynamics(self, q: _ArrayLike, v: _ArrayLike, tau: _ArrayLike, f_ext: Optional[_ArrayLike] = None) -> _Array:
+        """q̈ (nv,) with A q̈ + b + g − Σ Jᵀ f_ext = Γ (ABA). Batchable."""
+    def christoffel(self, q: _ArrayLike) -> _Array:
+        """The Christoffel symbols (nv, nv, nv), ``[i, j, k] = b_ijk``. Batchable."""
+    def mass_matrix_derivatives(self, q: _ArrayLike) -> _Array:
+        """∂A/∂q (nv, nv, nv), ``[k, i, j] = ∂a_ij/∂q_k`` (analytic). Batchable."""
+    def christoffel_c(self, q: _ArrayLike) -> _Array:
+        """The notes' C(q) (nv, nv): ``C[i, j] = b_i,jj``. Batchable."""
+    def christoffel_b(self, q: _ArrayLike) -> _Array:
+        """The notes' B(q) (nv, nv(nv−1)/2): ``B[i, (j,k)] = 2 b_i,jk`` for j < k. Batchable."""
+    def pair_products(self, v: _ArrayLike) -> _Array:
+        """``[q̇q̇] = (q̇_1 q̇_2, q̇_1 q̇_3, …, q̇_{n−1} q̇_n)``, the vector B(q) multiplies. Batchable."""
+    def coriolis_matrix(self, q: _ArrayLike, v: _ArrayLike) -> _Array:
+        """A Coriolis matrix C(q, q̇) (nv, nv) with C q̇ = b and Ȧ − 2C skew-symmetric. Batchable."""
+    def mass_matrix_explicit(self, q: _ArrayLike) -> _Array:
+        """The notes' explicit A = Σ (m_i J_viᵀ J_vi + J_ωiᵀ I_i J_ωi) (reference). Batchable."""
+    def gravity_explicit(self, q: _ArrayLike) -> _Array:
+        """The notes' explicit g = −Σ J_viᵀ m_i g (reference). Batchable."""
+    def kinetic_energy(self, q: _ArrayLike, v: _ArrayLike) -> Union[float, _Array]:
+        """Kinetic energy ½ q̇ᵀ A q̇ (a float, or (N,) for a batch)."""
+    def potential_energy(self, q: _ArrayLike) -> Union[float, _Array]:
+        """Potential energy of gravity −Σ m_i gᵀ c_i (a float, or (N,) for a batch)."""
+    # ---- operational-space dynamics (control.rs)
+    def opspace_dynamics(
+        self,
+        q: _ArrayLike,
+        v: _ArrayLike,
+        task: Union[_Frame, _ArrayLike],
+        jdot_v: Optional[_ArrayLike] = None,
+        regularization: Optional[str] = None,
+        threshold: float = 1e-6,
+        k: float = 1e-3,
+    ) -> OpspaceDynamics:
+        """Λ, μ, p, J̄, N of a frame task (6-D) or a Jacobian task (m, nv); regularization None, "damped" or "truncated". Batchable."""
+
+class OpspaceDynamics:
+    """Λ, μ, p, J̄, N of a task (see ``Robot.opspace_dynamics``)."""
+
+    @property
+    def Lambda(self) -> _Array:
+        """Λ (m, m) (stacked (N, m, m) for a batch)."""
+    @property
+    def mu(self) -> _Array:
+        """μ (m,)."""
+    @property
+    def p(self) -> _Array:
+        """p (m,)."""
+    @property
+    def Jbar(self) -> _Array:
+        """J̄ = A⁻¹JᵀΛ (nv, m)."""
+    @property
+    def N(self) -> _Array:
+        """N = I − J̄J (nv, nv)."""
+    @property
+    def regularized(self) -> Union[bool, npt.NDArray[np.bool_]]:
+        """Whether the singularity treatment changed Λ (a bool, or an array for a batch)."""
+
+class Trajectory:
+    """A trajectory giving x_d, ẋ_d, ẍ_d (positions or joint vectors)."""
+
+    @property
+    def dim(self) -> int:
+        """Dimension of x_d."""
+    def sample(self, t: float) -> Tuple[_Array, _Array, _Array]:
+        """(x_d, ẋ_d, ẍ_d) at time t."""
+
+class OrientationTrajectory:
+    """An orientation trajectory (R_d, ω_d, ω̇_d in world axes)."""
+
+    def sample(self, t: float) -> Tuple[_Array, _Array, _Array]:
+        """(R_d (3, 3), ω_d (3,), ω̇_d (3,)) at time t."""
+
+class Controller:
+    """A built-in controller running in Rust on its own model estimate."""
+
+    def torque(self, t: float, q: _ArrayLike, v: _ArrayLike) -> _Array:
+        """Γ (nv,) at time t and state (q, v) — one control tick."""
+    @property
+    def task_dim(self) -> int:
+        """Number of task coordinates logged (x, x_d)."""
+
+class SimLog:
+    """A simulation log: one row per step."""
+
+    @property
+    def t(self) -> _Array:
+        """Times (N,)."""
+    @property
+    def q(self) -> _Array:
+        """Configurations (N, nq)."""
+    @property
+    def v(self) -> _Array:
+        """Velocities (N, nv)."""
+    @property
+    def tau(self) -> _Array:
+        """Applied torques (N, nv)."""
+    @property
+    def x(self) -> _Array:
+        """Task coordinates (N, ntask) (position rows, then rotation vectors)."""
+    @property
+    def x_d(self) -> _Array:
+        """Desired task coordinates (N, ntask)."""
+    @property
+    def contact_force(self) -> _Array:
+        """Contact forces on the robot, world axes (N, ncontacts, 3)."""
+    def __len__(self) -> int:
+        """Number of rows."""
+    def to_csv(self, path: _Path) -> None:
+        """Writes the log as CSV (header: t, q0.., v0.., tau0.., x0.., xd0.., f0_x, ...)."""
+
+# ---- models (robot.rs)
+def load_builtin(cls: Type[_R], name: str) -> _R:
+    """Built-in model constructor used by ``opspace.models.load``."""
+
+def builtin_names() -> List[str]:
+    """Names of the built-in models."""
+
+# ---- trajectories (control.rs)
+def min_jerk(x0: _ArrayLike, x1: _ArrayLike, duration: float, t0: float = 0.0) -> Trajectory:
+    """Minimum-jerk point-to-point trajectory from x0 to x1 over [t0, t0 + duration]."""
+
+def quintic(
+    x0: _ArrayLike, v0: _ArrayLike, a0: _ArrayLike, x1: _ArrayLike, v1: _ArrayLike, a1: _ArrayLike, duration: float, t0: float = 0.0
+) -> Trajectory:
+    """Quintic with boundary positions, velocities and accelerations."""
+
+def sinusoid(center: _ArrayLike, amplitude: _ArrayLike, omega: float, phase: float = 0.0) -> Trajectory:
+    """x_d = center + amplitude · sin(ω t + phase)."""
+
+def constant(x: _ArrayLike) -> Trajectory:
+    """A constant set-point."""
+
+def slerp(r0: _ArrayLike, r1: _ArrayLike, duration: float, t0: float = 0.0) -> OrientationTrajectory:
+    """Slerp from R0 to R1 with the minimum-jerk time law over [t0, t0 + duration]."""
+
+def constant_orientation(r: _ArrayLike) -> OrientationTrajectory:
+    """A fixed orientation."""
+
+# ---- controllers (control.rs)
+def joint_pd(robot: Robot, q_goal: _ArrayLike, kp: float, kv: float) -> Controller:
+    """Joint-space PD with gravity compensation on the estimate ``robot``."""
+
+def computed_torque(robot: Robot, trajectory: Trajectory, kp: float, kv: float) -> Controller:
+    """Computed-torque tracking of a joint trajectory on the estimate ``robot``."""
+
+def task_pd(robot: Robot, task: Dict[str, Any]) -> Controller:
+    """Task-oriented Γ = JᵀF, F = −kp(x − x_g) − kv ẋ + p̂ (no decoupling), for a task dict."""
+
+def opspace_controller(
+    robot: Robot, tasks: List[Dict[str, Any]], posture: Optional[Dict[str, Any]] = None, force: Optional[Dict[str, Any]] = None
+) -> Controller:
+    """The operational-space controller: task dicts (decreasing priority), a posture and a force dict."""
+
+# ---- simulation (control.rs)
+def simulate(
+    robot: Robot,
+    controller: Union[Controller, Callable[[float, _Array, _Array], _ArrayLike]],
+    q0: _ArrayLike,
+    duration: float,
+    v0: Optional[_ArrayLike] = None,
+    dt: float = 1e-3,
+    integrator: str = "rk4",
+    joint_limits: bool = False,
+    torque_limits: bool = False,
+    contacts: Optional[List[Union[_Frame, Tuple[_Frame, Sequence[float]]]]] = None,
+    plane: Optional[Dict[str, Any]] = None,
+    max_speed: float = 1e3,
+    max_position: float = 1e4,
+    t0: float = 0.0,
+) -> SimLog:
+    """Simulates ``robot`` in closed loop with ``controller`` from (q0, v0) for ``duration`` seconds."""
