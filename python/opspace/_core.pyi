@@ -6,7 +6,9 @@ shape (N, nv) where taken) returns the results stacked on a leading axis N.
 """
 
 from os import PathLike
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Type, TypeVar, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Type, TypeVar, Union, final
+
+from typing_extensions import disjoint_base
 
 import numpy as np
 import numpy.typing as npt
@@ -18,14 +20,39 @@ _Path = Union[str, "PathLike[str]"]
 _R = TypeVar("_R", bound="Robot")
 
 __version__: str
+__all__ = [
+    "Controller",
+    "ModelHandle",
+    "OpspaceDynamics",
+    "OrientationTrajectory",
+    "Robot",
+    "SimLog",
+    "Trajectory",
+    "__version__",
+    "builtin_names",
+    "computed_torque",
+    "constant",
+    "constant_orientation",
+    "joint_pd",
+    "load_builtin",
+    "min_jerk",
+    "opspace_controller",
+    "quintic",
+    "simulate",
+    "sinusoid",
+    "slerp",
+    "task_pd",
+]
 
+@final
 class ModelHandle:
     """An opaque handle that carries a built model into ``Robot.__new__``."""
 
+@disjoint_base
 class Robot:
     """A robot model with its workspace (see ``opspace.Robot``)."""
 
-    def __init__(self, handle: ModelHandle) -> None:
+    def __new__(cls, handle: ModelHandle) -> "Robot":
         """Internal: use Robot.from_urdf, from_urdf_string, from_dh or opspace.models.load."""
     # ---- construction (io.rs)
     @classmethod
@@ -184,6 +211,7 @@ class Robot:
     ) -> OpspaceDynamics:
         """Λ, μ, p, J̄, N of a frame task (6-D) or a Jacobian task (m, nv); regularization None, "damped" or "truncated". Batchable."""
 
+@final
 class OpspaceDynamics:
     """Λ, μ, p, J̄, N of a task (see ``Robot.opspace_dynamics``)."""
 
@@ -206,6 +234,7 @@ class OpspaceDynamics:
     def regularized(self) -> Union[bool, npt.NDArray[np.bool_]]:
         """Whether the singularity treatment changed Λ (a bool, or an array for a batch)."""
 
+@final
 class Trajectory:
     """A trajectory giving x_d, ẋ_d, ẍ_d (positions or joint vectors)."""
 
@@ -215,12 +244,14 @@ class Trajectory:
     def sample(self, t: float) -> Tuple[_Array, _Array, _Array]:
         """(x_d, ẋ_d, ẍ_d) at time t."""
 
+@final
 class OrientationTrajectory:
     """An orientation trajectory (R_d, ω_d, ω̇_d in world axes)."""
 
     def sample(self, t: float) -> Tuple[_Array, _Array, _Array]:
         """(R_d (3, 3), ω_d (3,), ω̇_d (3,)) at time t."""
 
+@final
 class Controller:
     """A built-in controller running in Rust on its own model estimate."""
 
@@ -230,6 +261,7 @@ class Controller:
     def task_dim(self) -> int:
         """Number of task coordinates logged (x, x_d)."""
 
+@final
 class SimLog:
     """A simulation log: one row per step."""
 
