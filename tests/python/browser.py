@@ -47,7 +47,7 @@ def screenshot(html_path, png_path, budget_ms=5000):
             f"--virtual-time-budget={budget_ms}",
             "file://" + html_path,
         ]
-        r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=120)
+        r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=600)  # a loaded 2-core CI machine renders slowly
     assert os.path.exists(png_path), f"chromium wrote no screenshot (exit {r.returncode}): {r.stderr.decode()[-2000:]}"
     from PIL import Image
 
