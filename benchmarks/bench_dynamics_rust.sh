@@ -18,7 +18,23 @@ if [ ! -x "$T/pin_bench/pin_dynamics" ] || [ benchmarks/pin_dynamics.cpp -nt "$T
     -I"$P/include/urdfdom" -I"$P/include" -I/usr/include/eigen3 benchmarks/pin_dynamics.cpp -o "$T/pin_bench/pin_dynamics" \
     -L"$P/lib" -lpinocchio_default -lpinocchio_parsers -Wl,-rpath,"$P/lib"
 fi
-echo "== Pinocchio C++ =="
-"$T/pin_bench/pin_dynamics" "$R/panda_description/urdf/panda.urdf" fixed "$R/talos_data/robots/talos_reduced.urdf" free
-echo "== opspace (Rust) =="
-ERD_ROBOTS="$R" OPSPACE_MIN_BATCH=1 cargo bench -p opspace --bench dynamics
+PIN=$("$T/pin_bench/pin_dynamics" "$R/panda_description/urdf/panda.urdf" fixed "$R/talos_data/robots/talos_reduced.urdf" free)
+OPS=$(ERD_ROBOTS="$R" OPSPACE_MIN_BATCH=1 cargo bench -q -p opspace --bench dynamics 2>/dev/null)
+echo "== Pinocchio C++ =="; echo "$PIN"
+echo "== opspace (Rust) =="; echo "$OPS"
+# ratios opspace / Pinocchio, robot by robot (both print: <file> nv=<n> fk <ns> rnea <ns> crba <ns> aba <ns> gravity <ns> ns)
+python3 - "$PIN" "$OPS" <<'PY'
+import os, sys
+def parse(text):
+    out = {}
+    for line in text.splitlines():
+        w = line.split()
+        if len(w) >= 12 and w[1].startswith("nv="):
+            out[os.path.basename(w[0])] = dict(zip(w[2:12:2], map(float, w[3:12:2])))
+    return out
+pin, ops = parse(sys.argv[1]), parse(sys.argv[2])
+print("== ratio opspace / Pinocchio ==")
+for robot in ops:
+    if robot in pin:
+        print(robot, "  ".join(f"{k} {ops[robot][k] / pin[robot][k]:.2f}" for k in ops[robot]))
+PY

@@ -97,7 +97,7 @@ pub fn aba(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f64], f_
             let d = j.idx_v;
             let uu = iai * m6(&s[d]);
             let dd = s[d].dot(&f_of(&uu));
-            if !(dd > 0.0) {
+            if dd.is_nan() || dd <= 0.0 {
                 return Err(Error::Singular(format!(
                     "articulated inertia of joint '{}' is {dd:e}: the subtree it moves has no inertia along it",
                     j.name

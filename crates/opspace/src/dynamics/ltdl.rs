@@ -55,7 +55,7 @@ pub fn factor_mass_matrix(model: &Model, data: &mut Data) -> Result<()> {
     let n = model.nv;
     for k in (0..n).rev() {
         let hkk = h[(k, k)];
-        if !(hkk > 0.0) {
+        if hkk.is_nan() || hkk <= 0.0 {
             return Err(Error::Singular(format!(
                 "mass matrix pivot {k} is {hkk:e}: A is not positive definite (a massless subtree on a joint)"
             )));
