@@ -11,26 +11,12 @@ use opspace::opspace::dynamics::{self as osd, Regularization, TaskDynamics};
 use opspace::sim::{Integrator, Plane, SimConfig, Simulator};
 use opspace::spatial::{rpy, Vec3};
 use opspace::{dynamics, kinematics, Data};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
+mod alloc_common;
+use alloc_common::ALLOCS;
 #[global_allocator]
-static A: Counting = Counting;
+static A: alloc_common::Counting = alloc_common::Counting;
 
 fn count<F: FnMut()>(mut f: F) -> usize {
     f(); // warm-up (first-use paths)
@@ -140,6 +126,7 @@ fn simulator_steps_allocate_nothing() {
 /// One test function: the counter is global, and the test harness runs tests on parallel threads.
 #[test]
 fn control_opspace_and_sim_allocate_nothing_after_setup() {
+    alloc_common::track_this_thread();
     operational_space_dynamics_allocates_nothing();
     control_ticks_allocate_nothing();
     simulator_steps_allocate_nothing();

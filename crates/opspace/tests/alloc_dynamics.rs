@@ -7,32 +7,16 @@ use nalgebra::DMatrix;
 use opspace::dynamics;
 use opspace::spatial::{Force, Vec3};
 use opspace::Data;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
-struct Counting;
-
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
+mod alloc_common;
+use alloc_common::ALLOCS;
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: alloc_common::Counting = alloc_common::Counting;
 
 #[test]
 fn dynamics_hot_paths_do_not_allocate() {
+    alloc_common::track_this_thread();
     let models = [dynamics_common::panda_like(), dynamics_common::random_tree(3, 6, true), dynamics_common::random_tree(4, 7, false)];
     for model in &models {
         let mut data = Data::new(model);

@@ -5,29 +5,16 @@ use nalgebra::DMatrix;
 use opspace::kinematics::{self, Expressed};
 use opspace::spatial::Vec3;
 use opspace::Data;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
+mod alloc_common;
+use alloc_common::ALLOCS;
 #[global_allocator]
-static A: Counting = Counting;
+static A: alloc_common::Counting = alloc_common::Counting;
 
 #[test]
 fn kinematics_allocates_nothing_after_setup() {
+    alloc_common::track_this_thread();
     for name in opspace::io::models::NAMES {
         let m = opspace::io::models::load(name).unwrap();
         let mut d = Data::new(&m);

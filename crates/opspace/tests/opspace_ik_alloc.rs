@@ -10,26 +10,12 @@ use opspace::opspace::rotation::RotationRep;
 use opspace::opspace::task_jacobian::{task_jacobian_into, TaskJacobianWorkspace, TaskRepresentation};
 use opspace::spatial::Vec3;
 use opspace::Data;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
+mod alloc_common;
+use alloc_common::ALLOCS;
 #[global_allocator]
-static A: Counting = Counting;
+static A: alloc_common::Counting = alloc_common::Counting;
 
 fn count<R>(f: impl FnOnce() -> R) -> (R, usize) {
     let before = ALLOCS.load(Ordering::SeqCst);
@@ -39,6 +25,7 @@ fn count<R>(f: impl FnOnce() -> R) -> (R, usize) {
 
 #[test]
 fn inverses_task_jacobian_and_ik_allocate_nothing_after_setup() {
+    alloc_common::track_this_thread();
     // inverses of a 6×7 Jacobian
     let model = opspace::io::models::load("panda").unwrap();
     let mut data = Data::new(&model);
