@@ -356,8 +356,14 @@ pub fn lambda_inverse<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, j: &Matrix<f6
     let (m, n) = (out.m, out.n);
     out.y.copy_from(j);
     match m {
-        6 => return Ok(lambda_inverse_fixed::<6>(factor, out)),
-        3 => return Ok(lambda_inverse_fixed::<3>(factor, out)),
+        6 => {
+            lambda_inverse_fixed::<6>(factor, out);
+            return Ok(());
+        }
+        3 => {
+            lambda_inverse_fixed::<3>(factor, out);
+            return Ok(());
+        }
         _ => {}
     }
     let (l, p) = (factor.ltdl, factor.dof_parent);
