@@ -100,9 +100,17 @@ def erd_robots_dir():
 
 
 def build_cpp(force=False):
-    src = os.path.join(CPP_DIR, "bench.cpp")
+    """Builds the C++ binaries unless those in CPP_BUILD were built from the same sources
+    (build.sh records a hash of bench.cpp and build.sh)."""
+    import hashlib
+
     bins = [os.path.join(CPP_BUILD, b) for b in ("bench_hdr", "bench_lib")]
-    if force or not all(os.path.exists(b) and os.path.getmtime(b) >= os.path.getmtime(src) for b in bins):
+    h = hashlib.sha256()
+    for f in ("bench.cpp", "build.sh"):
+        h.update(open(os.path.join(CPP_DIR, f), "rb").read())
+    stamp = os.path.join(CPP_BUILD, "SOURCE_HASH")
+    built = open(stamp).read().strip() if os.path.exists(stamp) else None
+    if force or built != h.hexdigest() or not all(os.path.exists(b) for b in bins):
         log("building the Pinocchio C++ benchmark (a few minutes) ...")
         subprocess.run(["bash", os.path.join(CPP_DIR, "build.sh"), CPP_BUILD], check=True)
     flags = open(os.path.join(CPP_BUILD, "FLAGS")).read().strip() if os.path.exists(os.path.join(CPP_BUILD, "FLAGS")) else "?"
@@ -381,9 +389,11 @@ def python_level(robots_states, reps, batch_n=10000):
 
 def control_tick(m, d, fid, rb, frame, pst, ost, reps):
     """One operational-space control tick: Λ, μ, p, J̄, N of the frame's 6-D task and the
-    torque Γ = Jᵀ(Λ F* + μ + p) + Nᵀ Γ0 (PD goal on position and direction-cosine error, a
-    damped posture task in the nullspace). pin + numpy against opspace (+ numpy for the
-    same torque assembly), on the same states."""
+    torque Γ = Jᵀ(Λ F* + μ + p) + Nᵀ Γ0 (F* = −kp e − kv ẋ on position and direction-cosine
+    error; a posture Γ0 = A q̈0 + b + g, q̈0 = −kq (q − q0) − dq q̇, in the nullspace: the law
+    of opspace's built-in operational-space controller). pin + numpy against opspace
+    (+ numpy for the same torque assembly), and against the built-in controller's single
+    call, on the same states; the torques are compared."""
     import pinocchio as pin
 
     LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -397,17 +407,23 @@ def control_tick(m, d, fid, rb, frame, pst, ost, reps):
     eye = np.eye(nv)
     zero = np.zeros(nv)
 
-    def torque(x, R, xdot, Lam, mu, p, J, N, q, v, q0):
-        # δφ = −½ Σ r_i × r_di (direction cosines), as in the notes
-        dphi = -0.5 * (np.cross(R[:, 0], Rd[:, 0]) + np.cross(R[:, 1], Rd[:, 1]) + np.cross(R[:, 2], Rd[:, 2]))
+    il = np.tril_indices(nv, -1)
+
+    def torque(x, R, xdot, Lam, mu, p, J, N, G0):
+        # δφ = −½ Σ r_i × r_di (the notes' direction-cosine error) = −½ vee(R_d Rᵀ − R R_dᵀ)
+        W = Rd @ R.T
+        dphi = -0.5 * np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]])
         err = np.concatenate((x - xd, dphi))
         F = Lam @ (-kp * err - kv * xdot) + mu + p
-        G0 = -kq * (q[-nv:] - q0[-nv:]) - dq * v
         return J.T @ F + N.T @ G0
 
+    def qdd0(q, v, q0):
+        # posture acceleration (the Panda's coordinates are all revolute or prismatic)
+        return -kq * (q - q0) - dq * v
+
     def pin_tick(q, v):
-        M = pin.crba(m, d, q)
-        M = np.triu(M) + np.triu(M, 1).T
+        Minv = pin.computeMinverse(m, d, q)  # upper triangle
+        Minv[il] = Minv.T[il]
         nle = pin.nonLinearEffects(m, d, q, v)
         g = pin.computeGeneralizedGravity(m, d, q)
         J = pin.computeFrameJacobian(m, d, q, fid, LWA)
@@ -415,14 +431,14 @@ def control_tick(m, d, fid, rb, frame, pst, ost, reps):
         X = pin.updateFramePlacement(m, d, fid)
         xdot = pin.getFrameVelocity(m, d, fid, LWA).vector
         h = pin.getFrameClassicalAcceleration(m, d, fid, LWA).vector
-        Minv = np.linalg.inv(M)
         MJt = Minv @ J.T
         Lam = np.linalg.inv(J @ MJt)
         Jbar = MJt @ Lam
         mu = Jbar.T @ (nle - g) - Lam @ h
         p = Jbar.T @ g
         N = eye - Jbar @ J
-        return torque(X.translation, X.rotation, xdot, Lam, mu, p, J, N, q, v, q0p)
+        G0 = pin.rnea(m, d, q, v, qdd0(q, v, q0p))  # Γ0 = A q̈0 + b + g
+        return torque(X.translation, X.rotation, xdot, Lam, mu, p, J, N, G0)
 
     rows = []
     if hasattr(rb, "opspace_dynamics"):
@@ -432,16 +448,37 @@ def control_tick(m, d, fid, rb, frame, pst, ost, reps):
             T = rb.frame_pose(q, frame)
             J = rb.jacobian(q, frame)
             xdot = rb.frame_velocity(q, v, frame)
-            return torque(T[:3, 3], T[:3, :3], xdot, od.Lambda, od.mu, od.p, J, od.N, q, v, q0o)
+            G0 = rb.inverse_dynamics(q, v, qdd0(q, v, q0o))
+            return torque(T[:3, 3], T[:3, :3], xdot, od.Lambda, od.mu, od.p, J, od.N, G0)
 
         # the two ticks agree (same physics, both layouts are the same for the Panda)
         a, b = ops_tick(Qo[1], Vo[1]), pin_tick(Qp[1], Vp[1])
         agree = float(np.max(np.abs(a - b)) / (1 + np.max(np.abs(b))))
         ta, tb = py_pair(ops_tick, list(zip(Qo, Vo)), pin_tick, list(zip(Qp, Vp)), reps=reps)
-        rows.append(("panda", "control tick (Python)", ta, tb, f"opspace_dynamics + pose/J/velocity + numpy torque; max rel. difference of Γ {agree:.1e}"))
+        rows.append(("panda", "control tick: opspace_dynamics + numpy", ta, tb,
+                     "pin: computeMinverse, nonLinearEffects, computeGeneralizedGravity, computeFrameJacobian, FK with v, frame pose, velocity, J̇q̇, rnea (posture) + numpy Λ = inv(J A⁻¹ Jᵀ), J̄, μ, p, N, Γ; "
+                     f"opspace: opspace_dynamics, frame_pose, jacobian, frame_velocity, inverse_dynamics + the same numpy Γ; max rel. difference of Γ {agree:.0e}"))
     else:
-        tb = py_pair(pin_tick, list(zip(Qp, Vp)), pin_tick, list(zip(Qp, Vp)), reps=reps)[0]
-        rows.append(("panda", "control tick (Python)", None, tb, "opspace_dynamics not bound in this build"))
+        rows.append(("panda", "control tick: opspace_dynamics + numpy", None, py_pair(pin_tick, list(zip(Qp, Vp)), pin_tick, list(zip(Qp, Vp)), reps=reps)[0],
+                     "opspace_dynamics not bound in this build"))
+    try:
+        from opspace import control
+    except ImportError:
+        control = None
+    if control is not None and hasattr(control, "operational_space"):
+        # The whole tick in Rust behind one Python call: the built-in operational-space
+        # controller, the same goal, gains and posture (Γ = Jᵀ(Λ̂F* + μ̂ + p̂) + NᵀΓ0).
+        c = control.operational_space(
+            rb,
+            [control.task(frame, rows=[0, 1, 2], orientation="direction_cosines", goal=xd, orientation_goal=Rd, kp=kp, kv=kv)],
+            posture=control.posture(q=q0o, kp=kq, kv=dq),
+        )
+        ta, tb = py_pair(lambda q, v: c.torque(0.0, q, v), list(zip(Qo, Vo)), pin_tick, list(zip(Qp, Vp)), reps=reps)
+        a, b = c.torque(0.0, Qo[1], Vo[1]), pin_tick(Qp[1], Vp[1])
+        diff = float(np.max(np.abs(a - b)) / (1 + np.max(np.abs(b))))
+        rows.append(("panda", "control tick: built-in Rust controller", ta, tb,
+                     "opspace: control.operational_space(...).torque(t, q, v), one call; pin: the pin + numpy tick above; "
+                     f"max rel. difference of Γ from the pin tick {diff:.0e}"))
     return rows
 
 
@@ -551,8 +588,8 @@ def report(info, flags, times, conv, instr, py_rows, batch_rows, tick_rows, roun
              "LOCAL_WORLD_ALIGNED, which runs its own forward pass over the frame's support only); *CRBA* = "
              "A(q) full and symmetric (Pinocchio's upper triangle copied down); *Λ route* = Λ of the task "
              "frame from q (Pinocchio: computeMinverse + computeFrameJacobian + J A⁻¹ Jᵀ + Cholesky + Λ "
-             "from it; opspace: CRBA + sparse LTDL factor + frame Jacobian + (J L⁻¹) D⁻¹ (J L⁻¹)ᵀ + 6 × 6 "
-             "Cholesky + Λ). Pinocchio's CRBA and ABA are timed in both its LOCAL and WORLD conventions "
+             "from it; opspace: CRBA + sparse LTDL factor + frame Jacobian + lambda_inverse, "
+             "Λ⁻¹ = (J L⁻¹) D⁻¹ (J L⁻¹)ᵀ, + invert_lambda, 6 × 6 Cholesky and Λ). Pinocchio's CRBA and ABA are timed in both its LOCAL and WORLD conventions "
              "and the faster is used.\n")
 
     if py_rows:

@@ -20,7 +20,13 @@ here="$(cd "$(dirname "$0")" && pwd)"
 out="${1:-$here/build}"
 mkdir -p "$out"
 py="${PYTHON:-python3}"
-prefix="$("$py" -c 'import sysconfig, os; print(os.path.join(sysconfig.get_paths()["purelib"], "cmeel.prefix"))')"
+# the cmeel prefix of the `pin` wheel: beside the site-packages that holds it (also from a venv
+# with --system-site-packages)
+prefix="$("$py" -c '
+import os, sys, sysconfig
+cands = [sysconfig.get_paths()[k] for k in ("purelib", "platlib")] + sys.path
+print(next((os.path.join(c, "cmeel.prefix") for c in cands if os.path.isdir(os.path.join(c, "cmeel.prefix", "include", "pinocchio"))), ""))
+')"
 [ -d "$prefix/include/pinocchio" ] || { echo "no Pinocchio headers under $prefix (pip install pin)" >&2; exit 1; }
 eigen="${EIGEN_INCLUDE:-/usr/include/eigen3}"
 [ -f "$eigen/Eigen/Core" ] || { echo "no Eigen headers in $eigen (apt-get install libeigen3-dev)" >&2; exit 1; }
@@ -43,4 +49,5 @@ echo "$cxx -std=c++17 ${opt[*]} (header-only, then template-instantiation build;
 "$cxx" -std=c++17 "${opt[@]}" "${defs[@]}" -DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION "${inc[@]}" "$here/bench.cpp" \
   -o "$out/bench_lib" "${libs[@]}"
 printf '%s\n' "${opt[*]}" > "$out/FLAGS"
+cat "$here/bench.cpp" "$here/build.sh" | sha256sum | cut -d' ' -f1 > "$out/SOURCE_HASH"
 echo "built $out/bench_hdr $out/bench_lib" >&2

@@ -27,11 +27,12 @@
 //! - `aba`: [`dynamics::aba`] (q, v, Γ) → q̈;
 //! - `gravity`: [`dynamics::gravity`] → g;
 //! - `lambda`: Λ of the frame's 6-D task: CRBA, the sparse LTDL factor of A, the frame
-//!   Jacobian (from CRBA's poses), Λ⁻¹ = (J L⁻¹) D⁻¹ (J L⁻¹)ᵀ, its Cholesky factor and
-//!   Λ from that factor.
+//!   Jacobian (from CRBA's poses), Λ⁻¹ = (J L⁻¹) D⁻¹ (J L⁻¹)ᵀ and Λ by Cholesky
+//!   (`opspace::dynamics::{lambda_inverse, invert_lambda}`).
 
-use nalgebra::{DMatrix, Matrix6};
+use nalgebra::DMatrix;
 use opspace::kinematics::{self, Expressed};
+use opspace::opspace::dynamics::{self as osd, AFactor, Regularization, TaskDynamics};
 use opspace::spatial::Vec3;
 use opspace::{dynamics, Data, Model};
 use std::hint::black_box;
@@ -194,7 +195,7 @@ fn main() {
     let nv = m.nv;
     let mut d = Data::new(m);
     let j = DMatrix::<f64>::zeros(6, nv);
-    let y = vec![0.0; 6 * nv];
+    let td = TaskDynamics::new(6, nv);
 
     // Self-check once: A q̈ + b + g = Γ with q̈ from ABA (guards against a broken build).
     {
@@ -211,7 +212,7 @@ fn main() {
         }
     }
 
-    let mut b = Bench { m, d, j, y, st, fid };
+    let mut b = Bench { m, d, j, td, st, fid };
     let mut out = String::new();
     for (id, op) in OPS.iter().enumerate() {
         if let Some(o) = &only {
@@ -251,7 +252,7 @@ struct Bench<'a> {
     m: &'a Model,
     d: Data,
     j: DMatrix<f64>,
-    y: Vec<f64>,
+    td: TaskDynamics,
     st: States,
     fid: usize,
 }
@@ -260,7 +261,7 @@ impl Bench<'_> {
     /// One call of operation `OPS[op]` on state `k`; the outputs go through `black_box`.
     #[inline(always)]
     fn call(&mut self, op: usize, k: usize) {
-        let Bench { m, d, j, y, st, fid } = self;
+        let Bench { m, d, j, td, st, fid } = self;
         let (m, fid, q) = (*m, *fid, black_box(&st.q[k][..]));
         match op {
             0 => {  // fk
@@ -289,40 +290,23 @@ impl Bench<'_> {
                 black_box(&d.dynamics.g);
             }
             6 => {  // lambda
-                black_box(lambda_route(m, d, q, fid, j, y));
+                lambda_route(m, d, q, fid, j, td);
+                black_box(&td.lambda);
             }
             _ => unreachable!("unknown op {op}"),
         }
     }
 }
 
-/// Λ of frame `fid`'s 6-D world task at `q`, by CRBA, the sparse LTDL factor and
-/// Λ⁻¹ = (J L⁻¹) D⁻¹ (J L⁻¹)ᵀ; `y` holds the six rows of J L⁻¹ (each `L⁻ᵀ` of a row of J).
-fn lambda_route(m: &Model, d: &mut Data, q: &[f64], fid: usize, j: &mut DMatrix<f64>, y: &mut [f64]) -> Matrix6<f64> {
-    let nv = m.nv;
+/// Λ of frame `fid`'s 6-D world task at `q` by the library's route: CRBA (which also
+/// places the bodies), the sparse LTDL factor of A, the frame Jacobian,
+/// `opspace::dynamics::lambda_inverse` (Λ⁻¹ = Y D⁻¹ Yᵀ, Y = J L⁻¹) and `invert_lambda`
+/// (Cholesky; no regularization).
+fn lambda_route(m: &Model, d: &mut Data, q: &[f64], fid: usize, j: &mut DMatrix<f64>, td: &mut TaskDynamics) {
     dynamics::crba(m, d, q).unwrap();
     dynamics::factor_mass_matrix(m, d).unwrap();
     kinematics::frame_jacobian(m, d, fid, &Vec3::zeros(), Expressed::World, j).unwrap();
-    for r in 0..6 {
-        let row = &mut y[r * nv..(r + 1) * nv];
-        for c in 0..nv {
-            row[c] = j[(r, c)];
-        }
-        dynamics::mass_matrix_lt_solve_in_place(m, d, row).unwrap();
-    }
-    let ltdl = &d.dynamics.ltdl;
-    let mut li = Matrix6::<f64>::zeros();
-    for r in 0..6 {
-        for s in 0..=r {
-            let (yr, ys) = (&y[r * nv..(r + 1) * nv], &y[s * nv..(s + 1) * nv]);
-            let mut acc = 0.0;
-            for k in 0..nv {
-                acc += yr[k] * ys[k] / ltdl[(k, k)];
-            }
-            li[(r, s)] = acc;
-            li[(s, r)] = acc;
-        }
-    }
-    let chol = nalgebra::Cholesky::new(li).unwrap_or_else(|| fail("Λ⁻¹ is not positive definite".into()));
-    chol.inverse()
+    let f = AFactor { ltdl: &d.dynamics.ltdl, dof_parent: &d.dynamics.dof_parent };
+    osd::lambda_inverse(&f, j, td).unwrap();
+    osd::invert_lambda(Regularization::None, td).unwrap();
 }
