@@ -6,12 +6,14 @@ shape (N, nv) where taken) returns the results stacked on a leading axis N.
 """
 
 from os import PathLike
+from types import ModuleType
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Type, TypeVar, Union, final
 
 from typing_extensions import disjoint_base
 
 import numpy as np
 import numpy.typing as npt
+
 
 _Array = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
@@ -20,8 +22,14 @@ _Path = Union[str, "PathLike[str]"]
 _R = TypeVar("_R", bound="Robot")
 
 __version__: str
+# the submodules; their functions are typed in opspace/linalg.pyi and opspace/representations.pyi
+# (opspace.linalg re-exports _core.linalg; opspace.representations re-exports _core.representations,
+# with task_coordinates_of renamed task_coordinates)
+linalg: ModuleType
+representations: ModuleType
 __all__ = [
     "Controller",
+    "IkResult",
     "ModelHandle",
     "OpspaceDynamics",
     "OrientationTrajectory",
@@ -34,10 +42,12 @@ __all__ = [
     "constant",
     "constant_orientation",
     "joint_pd",
+    "linalg",
     "load_builtin",
     "min_jerk",
     "opspace_controller",
     "quintic",
+    "representations",
     "simulate",
     "sinusoid",
     "slerp",
@@ -211,6 +221,49 @@ class Robot:
     ) -> OpspaceDynamics:
         """Λ, μ, p, J̄, N of a frame task (6-D) or a Jacobian task (m, nv); regularization None, "damped" or "truncated". Batchable."""
 
+    # ---- task coordinates, singularities, inverse kinematics (ik.rs)
+    def task_coordinates(
+        self, q: _ArrayLike, frame: _Frame, position: str = "cartesian", rotation: Optional[str] = ..., point: Optional[_ArrayLike] = None
+    ) -> _Array:
+        """Task coordinates x(q) = [x_p; x_r] of ``frame`` (rotation default "quaternion"; None: position only). Batchable."""
+    def task_jacobian(
+        self, q: _ArrayLike, frame: _Frame, position: str = "cartesian", rotation: Optional[str] = ..., point: Optional[_ArrayLike] = None
+    ) -> _Array:
+        """The task Jacobian J_x = E(x) J0 (m, nv) (rotation default "quaternion"); ω in world axes. Batchable."""
+    def singular_values(self, q: _ArrayLike, frame: _Frame, task: str = "pose", point: Optional[_ArrayLike] = None) -> _Array:
+        """Singular values (decreasing) of the basic Jacobian: ``task`` "pose" (6 rows), "position" or "orientation". Batchable."""
+    def manipulability(self, q: _ArrayLike, frame: _Frame, task: str = "pose", point: Optional[_ArrayLike] = None) -> Union[float, _Array]:
+        """Yoshikawa's manipulability √det(JJᵀ) of the basic Jacobian (a float, or (N,) for a batch)."""
+    def singularity_analysis(
+        self, q: _ArrayLike, frame: _Frame, task: str = "pose", tol: Optional[float] = None, point: Optional[_ArrayLike] = None
+    ) -> Union[Dict[str, Any], List[Dict[str, Any]]]:
+        """Rank, singular values and directions, manipulability, condition number and the named lost directions (a dict, a list for a batch)."""
+    def inverse_kinematics(
+        self,
+        target: _ArrayLike,
+        frame: _Frame,
+        q0: Optional[_ArrayLike] = None,
+        method: str = "damped",
+        k: Optional[float] = None,
+        k_max: Optional[float] = None,
+        epsilon: Optional[float] = None,
+        W: Optional[_ArrayLike] = None,
+        tol: Optional[float] = None,
+        tol_position: float = 1e-9,
+        tol_rotation: float = 1e-9,
+        max_iterations: int = 200,
+        max_step: float = 0.5,
+        gain: float = 1.0,
+        error_damping: float = 0.1,
+        q_rest: Optional[_ArrayLike] = None,
+        posture_gain: float = 0.1,
+        joint_limit_gain: float = 0.0,
+        respect_limits: bool = True,
+        restarts: int = 0,
+        seed: int = 0,
+    ) -> IkResult:
+        """Inverse kinematics to a 4x4 pose or a position (batches solved in parallel); method "damped", "pseudo" or "weighted"."""
+
 @final
 class OpspaceDynamics:
     """Λ, μ, p, J̄, N of a task (see ``Robot.opspace_dynamics``)."""
@@ -233,6 +286,38 @@ class OpspaceDynamics:
     @property
     def regularized(self) -> Union[bool, npt.NDArray[np.bool_]]:
         """Whether the singularity treatment changed Λ (a bool, or an array for a batch)."""
+
+@final
+class IkResult:
+    """The result of ``Robot.inverse_kinematics`` (for a batch every field is an array, ``reason`` a list)."""
+
+    @property
+    def q(self) -> _Array:
+        """The solution (nq,) — or (N, nq) — within the joint limits."""
+    @property
+    def success(self) -> Union[bool, npt.NDArray[np.bool_]]:
+        """Whether the task tolerance was met."""
+    @property
+    def reason(self) -> Union[str, List[str]]:
+        """Why it stopped: "converged", "max_iterations", "unreachable", "joint_limits", "stalled", "singular"."""
+    @property
+    def iterations(self) -> Union[int, _Array]:
+        """Iterations over all runs."""
+    @property
+    def restarts(self) -> Union[int, _Array]:
+        """Random restarts used."""
+    @property
+    def position_residual(self) -> Union[float, _Array]:
+        """‖p_target − p‖ (m) at q."""
+    @property
+    def rotation_residual(self) -> Union[float, _Array]:
+        """‖log(R_target Rᵀ)‖ (rad) at q."""
+    @property
+    def damping(self) -> Union[float, _Array]:
+        """Damping k of the last step."""
+    @property
+    def secondary_converged(self) -> Union[bool, npt.NDArray[np.bool_]]:
+        """Whether the nullspace objective (if any) converged."""
 
 @final
 class Trajectory:
