@@ -75,6 +75,9 @@ def singularities(out):
     assert abs(number(out, "2R: λ_max σ_min² ratio") - 1) < 0.05
     assert number(out, "PUMA: sigma_min") < 1e-10
     assert abs(number(out, "PUMA: wrist alignment") - 1) < 1e-10
+    assert number(out, "2R: max |robot.singular_values - numpy SVD|") < 1e-12
+    assert abs(number(out, "2R: library lost direction alignment") - 1) < 1e-12
+    assert abs(number(out, "PUMA: library wrist alignment") - 1) < 1e-9
 
 
 CHECKS = {f.__name__: f for f in (rp_arm_lambda, closed_loop_2dof, velocity_saturation, trajectory_tracking, redundancy, motion_in_contact, singularities)}
