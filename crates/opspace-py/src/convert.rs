@@ -223,20 +223,30 @@ where
                 .map(|(a, w)| (unsafe { a.as_slice().expect("contiguous") }.to_vec(), *w))
                 .collect();
             let ptrs: Vec<SendPtr> = outs.iter().map(|a| SendPtr(unsafe { a.as_slice_mut().expect("contiguous") }.as_mut_ptr())).collect();
+            let nin = inputs.len();
+            let nout = ptrs.len();
+            assert!(nout <= MAX_ARGS, "at most {MAX_ARGS} outputs");
+            // A few chunks per thread, one workspace per chunk (a Data per item would
+            // cost more than the item for large models).
+            let chunk = n.div_ceil(4 * rayon::current_num_threads()).max(1);
             let result = py.detach(|| {
-                (0..n).into_par_iter().with_min_len(8).try_for_each_init(
-                    || Data::new(model),
-                    |d, k| {
-                        let ins: Vec<&[f64]> = inputs.iter().map(|(v, w)| &v[k * w..(k + 1) * w]).collect();
-                        // SAFETY: item k writes only its own disjoint slice of each output.
-                        let mut outs_sl: Vec<&mut [f64]> = ptrs
-                            .iter()
-                            .zip(&sizes)
-                            .map(|(p, &s)| unsafe { std::slice::from_raw_parts_mut(p.0.add(k * s), s) })
-                            .collect();
-                        guarded(|| f(model, d, &ins, &mut outs_sl)).map_err(|e| (k, e))
-                    },
-                )
+                (0..n.div_ceil(chunk)).into_par_iter().try_for_each(|c| {
+                    let mut d = Data::new(model);
+                    for k in c * chunk..((c + 1) * chunk).min(n) {
+                        const EMPTY: &[f64] = &[];
+                        let mut ins: [&[f64]; MAX_ARGS] = [EMPTY; MAX_ARGS];
+                        for (slot, (v, w)) in ins.iter_mut().zip(&inputs) {
+                            *slot = &v[k * w..(k + 1) * w];
+                        }
+                        let mut outs_sl: [&mut [f64]; MAX_ARGS] = Default::default();
+                        for ((slot, p), &s) in outs_sl.iter_mut().zip(&ptrs).zip(&sizes) {
+                            // SAFETY: item k writes only its own disjoint slice of each output.
+                            *slot = unsafe { std::slice::from_raw_parts_mut(p.0.add(k * s), s) };
+                        }
+                        guarded(|| f(model, &mut d, &ins[..nin], &mut outs_sl[..nout])).map_err(|e| (k, e))?;
+                    }
+                    Ok::<(), (usize, opspace::Error)>(())
+                })
             });
             if let Err((k, e)) = result {
                 return Err(to_pyerr(&e, Some(format!("batch item {k}"))));
