@@ -209,8 +209,12 @@ impl FrameTask {
 
     fn check_law(&self) -> Result<()> {
         if let Law::VelocitySaturation { v_max, w_max } = self.law {
-            check_gain("v_max", v_max)?;
-            check_gain("w_max", w_max)?;
+            // +∞ is allowed and means "no cap" (the default of a part the user does not cap).
+            for (what, cap) in [("v_max", v_max), ("w_max", w_max)] {
+                if cap != f64::INFINITY {
+                    check_gain(what, cap)?;
+                }
+            }
             if !(self.kv > 0.0) || (self.angular.is_some() && !(self.kv_rot > 0.0)) {
                 return Err(Error::invalid("kv", "velocity saturation needs kv > 0 (ẋ_d = (kp/kv)(x_g − x))"));
             }
