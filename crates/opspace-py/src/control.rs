@@ -699,13 +699,8 @@ pub fn simulate(
         let mut guard = c.inner.lock().map_err(|_| invalid("controller: poisoned lock".into()))?;
         let ctl: &mut dyn Controller = &mut **guard;
         // the built-in controllers and the simulator are plain Rust: release the GIL
-        struct SendPtr<'a>(&'a mut Simulator, &'a mut dyn Controller);
-        unsafe impl Send for SendPtr<'_> {}
-        let job = SendPtr(&mut sim, ctl);
-        py.detach(move || {
-            let job = job;
-            job.0.run(job.1, duration)
-        })
+        let s = &mut sim;
+        py.detach(move || s.run(ctl, duration))
     } else if controller.is_callable() {
         let mut cb = Callback { f: controller.clone().unbind(), error: None };
         let r = sim.run(&mut cb, duration);
