@@ -223,11 +223,11 @@ class Robot:
 
     # ---- task coordinates, singularities, inverse kinematics (ik.rs)
     def task_coordinates(
-        self, q: _ArrayLike, frame: _Frame, position: str = "cartesian", rotation: Optional[str] = ..., point: Optional[_ArrayLike] = None
+        self, q: _ArrayLike, frame: _Frame, position: str = "cartesian", rotation: Optional[str] = "quaternion", point: Optional[_ArrayLike] = None
     ) -> _Array:
         """Task coordinates x(q) = [x_p; x_r] of ``frame`` (rotation default "quaternion"; None: position only). Batchable."""
     def task_jacobian(
-        self, q: _ArrayLike, frame: _Frame, position: str = "cartesian", rotation: Optional[str] = ..., point: Optional[_ArrayLike] = None
+        self, q: _ArrayLike, frame: _Frame, position: str = "cartesian", rotation: Optional[str] = "quaternion", point: Optional[_ArrayLike] = None
     ) -> _Array:
         """The task Jacobian J_x = E(x) J0 (m, nv) (rotation default "quaternion"); ω in world axes. Batchable."""
     def singular_values(self, q: _ArrayLike, frame: _Frame, task: str = "pose", point: Optional[_ArrayLike] = None) -> _Array:

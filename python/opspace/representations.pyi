@@ -58,16 +58,16 @@ def rotation_E_plus(x: _ArrayLike, rep: str = "quaternion") -> _Array:
 def rotation_E_dot(x: _ArrayLike, xdot: _ArrayLike, rep: str = "quaternion") -> _Array:
     """Ė_r(x_r, ẋ_r)."""
 
-def task_coordinates(T: _ArrayLike, position: str = "cartesian", rotation: Optional[str] = ...) -> _Array:
+def task_coordinates(T: _ArrayLike, position: str = "cartesian", rotation: Optional[str] = "quaternion") -> _Array:
     """Task coordinates x = [x_p; x_r] of a 4×4 pose (rotation default "quaternion"; None: position only)."""
 
-def task_E(x: _ArrayLike, position: str = "cartesian", rotation: Optional[str] = ...) -> _Array:
+def task_E(x: _ArrayLike, position: str = "cartesian", rotation: Optional[str] = "quaternion") -> _Array:
     """E(x) = diag(E_p, E_r) (m × m0); rotation default "quaternion"."""
 
-def task_E_plus(x: _ArrayLike, position: str = "cartesian", rotation: Optional[str] = ...) -> _Array:
+def task_E_plus(x: _ArrayLike, position: str = "cartesian", rotation: Optional[str] = "quaternion") -> _Array:
     """E⁺(x) = diag(E_p⁻¹, E_r⁺) (m0 × m): the reduction δx0 = E⁺δx; rotation default "quaternion"."""
 
-def task_E_dot(x: _ArrayLike, xdot: _ArrayLike, position: str = "cartesian", rotation: Optional[str] = ...) -> _Array:
+def task_E_dot(x: _ArrayLike, xdot: _ArrayLike, position: str = "cartesian", rotation: Optional[str] = "quaternion") -> _Array:
     """Ė(x, ẋ) (m × m0); rotation default "quaternion"."""
 
 def direction_cosine_error(R: _ArrayLike, Rd: _ArrayLike) -> _Array:

@@ -425,7 +425,7 @@ fn rotation_E_dot<'py>(py: Python<'py>, x: &Bound<'py, PyAny>, xdot: &Bound<'py,
 
 /// Task coordinates x = [x_p; x_r] of a 4×4 pose (rotation=None: position only).
 #[pyfunction]
-#[pyo3(signature = (T, position="cartesian", rotation=Some("quaternion")))]
+#[pyo3(signature = (T, position="cartesian", rotation=Some("quaternion")), text_signature = "(T, position=\"cartesian\", rotation=\"quaternion\")")]
 fn task_coordinates_of<'py>(py: Python<'py>, T: &Bound<'py, PyAny>, position: &str, rotation: Option<&str>) -> PyResult<Bound<'py, PyAny>> {
     let rep = task_rep(position, rotation)?;
     let m = matrix_arg("T", T, Some(4), Some(4))?;
@@ -451,7 +451,7 @@ fn task_matrix_fn<'py>(
 
 /// E(x) = diag(E_p, E_r) (m × m0).
 #[pyfunction]
-#[pyo3(signature = (x, position="cartesian", rotation=Some("quaternion")))]
+#[pyo3(signature = (x, position="cartesian", rotation=Some("quaternion")), text_signature = "(x, position=\"cartesian\", rotation=\"quaternion\")")]
 fn task_E<'py>(py: Python<'py>, x: &Bound<'py, PyAny>, position: &str, rotation: Option<&str>) -> PyResult<Bound<'py, PyAny>> {
     let x = dyn_vec_arg("x", x)?;
     task_matrix_fn(py, position, rotation, false, |rep, o| rep.e(&x, o))
@@ -459,7 +459,7 @@ fn task_E<'py>(py: Python<'py>, x: &Bound<'py, PyAny>, position: &str, rotation:
 
 /// E⁺(x) = diag(E_p⁻¹, E_r⁺) (m0 × m): the reduction δx0 = E⁺δx.
 #[pyfunction]
-#[pyo3(signature = (x, position="cartesian", rotation=Some("quaternion")))]
+#[pyo3(signature = (x, position="cartesian", rotation=Some("quaternion")), text_signature = "(x, position=\"cartesian\", rotation=\"quaternion\")")]
 fn task_E_plus<'py>(py: Python<'py>, x: &Bound<'py, PyAny>, position: &str, rotation: Option<&str>) -> PyResult<Bound<'py, PyAny>> {
     let x = dyn_vec_arg("x", x)?;
     task_matrix_fn(py, position, rotation, true, |rep, o| rep.e_plus(&x, o))
@@ -467,7 +467,7 @@ fn task_E_plus<'py>(py: Python<'py>, x: &Bound<'py, PyAny>, position: &str, rota
 
 /// Ė(x, ẋ) (m × m0).
 #[pyfunction]
-#[pyo3(signature = (x, xdot, position="cartesian", rotation=Some("quaternion")))]
+#[pyo3(signature = (x, xdot, position="cartesian", rotation=Some("quaternion")), text_signature = "(x, xdot, position=\"cartesian\", rotation=\"quaternion\")")]
 fn task_E_dot<'py>(py: Python<'py>, x: &Bound<'py, PyAny>, xdot: &Bound<'py, PyAny>, position: &str, rotation: Option<&str>) -> PyResult<Bound<'py, PyAny>> {
     let (x, xd) = (dyn_vec_arg("x", x)?, dyn_vec_arg("xdot", xdot)?);
     task_matrix_fn(py, position, rotation, false, |rep, o| rep.e_dot(&x, &xd, o))
@@ -645,7 +645,7 @@ impl PyRobot {
     /// `position` 'cartesian', 'cylindrical' or 'spherical'; `rotation` 'quaternion',
     /// 'direction_cosines', 'euler_zxz', 'euler_zyz', 'rpy' or None (position only).
     /// Batchable.
-    #[pyo3(signature = (q, frame, position="cartesian", rotation=Some("quaternion"), point=None))]
+    #[pyo3(signature = (q, frame, position="cartesian", rotation=Some("quaternion"), point=None), text_signature = "($self, q, frame, position=\"cartesian\", rotation=\"quaternion\", point=None)")]
     fn task_coordinates<'py>(
         &mut self,
         py: Python<'py>,
@@ -668,7 +668,7 @@ impl PyRobot {
     /// The task Jacobian J_x = E(x) J0 (m × nv) of `frame` (or `point`) for the
     /// representation (`position`, `rotation`; see `task_coordinates`); ω in world
     /// axes. SingularityError at the representation's singularities. Batchable.
-    #[pyo3(signature = (q, frame, position="cartesian", rotation=Some("quaternion"), point=None))]
+    #[pyo3(signature = (q, frame, position="cartesian", rotation=Some("quaternion"), point=None), text_signature = "($self, q, frame, position=\"cartesian\", rotation=\"quaternion\", point=None)")]
     fn task_jacobian<'py>(
         &mut self,
         py: Python<'py>,
