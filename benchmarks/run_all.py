@@ -300,9 +300,10 @@ def _block(fn, args_list):
     return (time.perf_counter_ns() - t0) / len(args_list)
 
 
-def py_pair(fa, aa, fb, ab, reps=15, block_s=0.01):
+def py_pair(fa, aa, fb, ab, reps=31, block_s=0.003):
     """Per-call times (ns) of fa(*aa[i]) and fb(*ab[i]), measured in alternating blocks
-    (A B, then B A, ...), medians over reps."""
+    (A B, then B A, ...), medians over reps; and the ratio A/B of each pair of adjacent
+    blocks: its median, min and max."""
     n = len(aa)
     t = _block(fa, aa) * n + _block(fb, ab) * n  # warm-up + calibration
     per = t / (2 * n)
@@ -316,7 +317,8 @@ def py_pair(fa, aa, fb, ab, reps=15, block_s=0.01):
         else:
             tb.append(_block(fb, lb))
             ta.append(_block(fa, la))
-    return statistics.median(ta), statistics.median(tb)
+    r = [a / b for a, b in zip(ta, tb)]
+    return statistics.median(ta), statistics.median(tb), (statistics.median(r), min(r), max(r))
 
 
 def python_level(robots_states, reps, batch_n=10000):
@@ -358,8 +360,8 @@ def python_level(robots_states, reps, batch_n=10000):
                  [(q,) for q in Qp], "pin: computeGeneralizedGravity"),
             ]
         for label, fa, aa, fb, ab, note in cases:
-            ta, tb = py_pair(fa, aa, fb, ab, reps=reps)
-            rows.append((robot, label, ta, tb, note))
+            ta, tb, rr = py_pair(fa, aa, fb, ab, reps=reps)
+            rows.append((robot, label, ta, tb, rr, note))
 
         # batch of 10,000 states vs a Python loop
         rng = np.random.default_rng(1)
@@ -454,12 +456,12 @@ def control_tick(m, d, fid, rb, frame, pst, ost, reps):
         # the two ticks agree (same physics, both layouts are the same for the Panda)
         a, b = ops_tick(Qo[1], Vo[1]), pin_tick(Qp[1], Vp[1])
         agree = float(np.max(np.abs(a - b)) / (1 + np.max(np.abs(b))))
-        ta, tb = py_pair(ops_tick, list(zip(Qo, Vo)), pin_tick, list(zip(Qp, Vp)), reps=reps)
-        rows.append(("panda", "control tick: opspace_dynamics + numpy", ta, tb,
+        ta, tb, rr = py_pair(ops_tick, list(zip(Qo, Vo)), pin_tick, list(zip(Qp, Vp)), reps=reps)
+        rows.append(("panda", "control tick: opspace_dynamics + numpy", ta, tb, rr,
                      "pin: computeMinverse, nonLinearEffects, computeGeneralizedGravity, computeFrameJacobian, FK with v, frame pose, velocity, J̇q̇, rnea (posture) + numpy Λ = inv(J A⁻¹ Jᵀ), J̄, μ, p, N, Γ; "
                      f"opspace: opspace_dynamics, frame_pose, jacobian, frame_velocity, inverse_dynamics + the same numpy Γ; max rel. difference of Γ {agree:.0e}"))
     else:
-        rows.append(("panda", "control tick: opspace_dynamics + numpy", None, py_pair(pin_tick, list(zip(Qp, Vp)), pin_tick, list(zip(Qp, Vp)), reps=reps)[0],
+        rows.append(("panda", "control tick: opspace_dynamics + numpy", None, py_pair(pin_tick, list(zip(Qp, Vp)), pin_tick, list(zip(Qp, Vp)), reps=reps)[0], None,
                      "opspace_dynamics not bound in this build"))
     try:
         from opspace import control
@@ -473,10 +475,10 @@ def control_tick(m, d, fid, rb, frame, pst, ost, reps):
             [control.task(frame, rows=[0, 1, 2], orientation="direction_cosines", goal=xd, orientation_goal=Rd, kp=kp, kv=kv)],
             posture=control.posture(q=q0o, kp=kq, kv=dq),
         )
-        ta, tb = py_pair(lambda q, v: c.torque(0.0, q, v), list(zip(Qo, Vo)), pin_tick, list(zip(Qp, Vp)), reps=reps)
+        ta, tb, rr = py_pair(lambda q, v: c.torque(0.0, q, v), list(zip(Qo, Vo)), pin_tick, list(zip(Qp, Vp)), reps=reps)
         a, b = c.torque(0.0, Qo[1], Vo[1]), pin_tick(Qp[1], Vp[1])
         diff = float(np.max(np.abs(a - b)) / (1 + np.max(np.abs(b))))
-        rows.append(("panda", "control tick: built-in Rust controller", ta, tb,
+        rows.append(("panda", "control tick: built-in Rust controller", ta, tb, rr,
                      "opspace: control.operational_space(...).torque(t, q, v), one call; pin: the pin + numpy tick above; "
                      f"max rel. difference of Γ from the pin tick {diff:.0e}"))
     return rows
@@ -562,6 +564,7 @@ def report(info, flags, times, conv, instr, py_rows, batch_rows, tick_rows, roun
         hdr += " instr. opspace | instr. Pinocchio | instr. ratio |"
     L.append(hdr)
     L.append("|" + "---|" * (hdr.count("|") - 1))
+    slower = []
     for robot in times:
         for op in OPS:
             t = times[robot].get(op, {})
@@ -574,8 +577,17 @@ def report(info, flags, times, conv, instr, py_rows, batch_rows, tick_rows, roun
             if c:
                 convs = sorted({x for v in c.values() for x in v})
                 label += f" (Pinocchio {'/'.join(convs)} conv.)"
+            # the ratio of each round (its runs were next to each other in time), then their median
+            rr = []
+            if "rust" in t and pins:
+                for k in range(len(t["rust"])):
+                    pk = min(t[x][k] for x in ("pin_hdr", "pin_lib") if x in t and k < len(t[x]))
+                    rr.append(t["rust"][k] / pk)
+            rcell = f"**{statistics.median(rr):.2f}** ({min(rr):.2f}–{max(rr):.2f})" if rr else "—"
+            if rr and statistics.median(rr) > 1.0:
+                slower.append((robot, OP_LABEL[op], statistics.median(rr)))
             row = (f"| {robot} | {label} | {us(med.get('rust'))} | {us(med.get('pin_hdr'))} | {us(med.get('pin_lib'))} | "
-                   f"**{ratio(med.get('rust'), best)}** | {ref if ref else ''} |")
+                   f"{rcell} | {ref if ref else ''} |")
             if instr:
                 ic = instr.get(robot, {}).get(op, {})
                 ipin = min([ic[k] for k in ("pin_hdr", "pin_lib") if k in ic], default=None)
@@ -590,14 +602,25 @@ def report(info, flags, times, conv, instr, py_rows, batch_rows, tick_rows, roun
              "frame from q (Pinocchio: computeMinverse + computeFrameJacobian + J A⁻¹ Jᵀ + Cholesky + Λ "
              "from it; opspace: CRBA + sparse LTDL factor + frame Jacobian + lambda_inverse, "
              "Λ⁻¹ = (J L⁻¹) D⁻¹ (J L⁻¹)ᵀ, + invert_lambda, 6 × 6 Cholesky and Λ). Pinocchio's CRBA and ABA are timed in both its LOCAL and WORLD conventions "
-             "and the faster is used.\n")
+             "and the faster is used. The ratio is the median over rounds of each round's ratio (opspace / the "
+             "faster Pinocchio build of that round), with the range over rounds in brackets: a range that "
+             "straddles 1 means the two are not distinguishable on this machine. Instruction counts "
+             "(callgrind, per call, load-independent) count a `rep stosb` memset once per byte, which "
+             "inflates opspace's CRBA (it zeroes A each call).\n")
+    if slower:
+        L.append("Rows where opspace's median ratio is above 1: " + "; ".join(f"{r} {o} ({x:.2f})" for r, o, x in slower)
+                 + ". See benchmarks/PROFILE.md for where the time goes.\n")
+    else:
+        L.append("opspace's median ratio is at or below 1 on every row.\n")
 
     if py_rows:
         L.append("## Python API, per call (µs, median of alternating blocks)\n")
+        L.append("Ratio: median over adjacent block pairs (range in brackets).\n")
         L.append("| robot | call | opspace | pin | ratio opspace/pin | what pin runs |")
         L.append("|---|---|---|---|---|---|")
-        for robot, label, ta, tb, note in py_rows + tick_rows:
-            L.append(f"| {robot} | {label} | {us(ta)} | {us(tb)} | **{ratio(ta, tb)}** | {note} |")
+        for robot, label, ta, tb, rr, note in py_rows + tick_rows:
+            rc = f"**{rr[0]:.2f}** ({rr[1]:.2f}–{rr[2]:.2f})" if rr else "—"
+            L.append(f"| {robot} | {label} | {us(ta)} | {us(tb)} | {rc} | {note} |")
         L.append("")
     if batch_rows:
         L.append("## Python, a batch of 10,000 states (µs per state)\n")
@@ -611,14 +634,14 @@ def report(info, flags, times, conv, instr, py_rows, batch_rows, tick_rows, roun
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--rounds", type=int, default=7)
     ap.add_argument("--budget", type=float, default=0.15, help="seconds of samples per run")
     ap.add_argument("--robots", default="panda,talos")
     ap.add_argument("--skip-cpp", action="store_true", help="no C++ column (no build)")
     ap.add_argument("--skip-python", action="store_true")
     ap.add_argument("--rebuild-cpp", action="store_true")
     ap.add_argument("--instructions", action="store_true", help="also count instructions with callgrind")
-    ap.add_argument("--py-reps", type=int, default=15)
+    ap.add_argument("--py-reps", type=int, default=31)
     ap.add_argument("--out", default=os.path.join(HERE, "RESULTS.md"))
     ap.add_argument("--json", default=None, help="also write the raw numbers here")
     args = ap.parse_args()
