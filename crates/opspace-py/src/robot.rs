@@ -290,7 +290,8 @@ impl PyRobot {
         let f = self.frame(frame)?;
         let p = prepare(&[input("q", q, self.model.nq)])?;
         run(py, &self.model, &mut self.data, &p, &[4, 4], |m, d, i, o| {
-            kinematics::forward_kinematics(m, d, i[0])?;
+            // only the frame's chain: the pose reads nothing else
+            kinematics::forward_kinematics_support(m, d, i[0], f)?;
             transform_to_slice(&kinematics::frame_pose(m, d, f)?, o);
             Ok(())
         })
@@ -328,7 +329,8 @@ impl PyRobot {
         let nv = self.model.nv;
         let p = prepare(&[input("q", q, self.model.nq)])?;
         run(py, &self.model, &mut self.data, &p, &[6, nv], |m, d, i, o| {
-            kinematics::forward_kinematics(m, d, i[0])?;
+            // only the frame's chain: the Jacobian reads nothing else
+            kinematics::forward_kinematics_support(m, d, i[0], f)?;
             kinematics::frame_jacobian(m, d, f, &pt, e, &mut row_major_view(o, 6, nv))
         })
     }
