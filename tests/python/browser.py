@@ -28,26 +28,37 @@ def screenshot(html_path, png_path, budget_ms=5000):
     uint8 array."""
     html_path = os.path.abspath(html_path)
     png_path = os.path.abspath(png_path)
-    with tempfile.TemporaryDirectory(prefix="opspace-chromium-") as profile:
-        cmd = [
-            chromium_path(),
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--enable-unsafe-swiftshader",
-            "--disable-background-networking",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-component-update",
-            "--disable-sync",
-            "--host-resolver-rules=MAP * ~NOTFOUND",
-            f"--user-data-dir={profile}",
-            f"--screenshot={png_path}",
-            f"--window-size={WIDTH},{HEIGHT}",
-            f"--virtual-time-budget={budget_ms}",
-            "file://" + html_path,
-        ]
-        r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=600)  # a loaded 2-core CI machine renders slowly
+    # Headless Chromium with --virtual-time-budget occasionally stalls (no CPU used)
+    # on a loaded machine; such a stall is retried with a fresh profile. A page that
+    # renders wrongly still fails the pixel checks of the callers.
+    r = None
+    for attempt in range(3):
+        with tempfile.TemporaryDirectory(prefix="opspace-chromium-") as profile:
+            cmd = [
+                chromium_path(),
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--enable-unsafe-swiftshader",
+                "--disable-background-networking",
+                "--disable-quic",
+                "--no-first-run",
+                "--disable-component-update",
+                "--disable-sync",
+                "--host-resolver-rules=MAP * ~NOTFOUND",
+                f"--user-data-dir={profile}",
+                f"--screenshot={png_path}",
+                f"--window-size={WIDTH},{HEIGHT}",
+                f"--virtual-time-budget={budget_ms}",
+                "file://" + html_path,
+            ]
+            try:
+                r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=180)
+                break
+            except subprocess.TimeoutExpired:
+                if attempt == 2:
+                    raise
+    assert r is not None
     assert os.path.exists(png_path), f"chromium wrote no screenshot (exit {r.returncode}): {r.stderr.decode()[-2000:]}"
     from PIL import Image
 
