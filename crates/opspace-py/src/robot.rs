@@ -28,6 +28,32 @@ impl PyRobot {
     pub fn frame(&mut self, frame: &Bound<'_, PyAny>) -> PyResult<usize> {
         frame_arg_cached(&self.model, frame, &mut self.frame_cache)
     }
+    /// The shared body of the (q, v, frame) methods: resolves the frame, the
+    /// expression and the point, runs FK with velocity for each item, then `f`.
+    #[allow(clippy::too_many_arguments)]
+    fn with_frame_motion<'py, F>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        expressed: &str,
+        point: Option<&Bound<'py, PyAny>>,
+        out_shape: &[usize],
+        f: F,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+    where
+        F: Fn(&Model, &Data, usize, &Vec3, Expressed, &mut [f64]) -> opspace::Result<()> + Sync,
+    {
+        let fr = self.frame(frame)?;
+        let e = expressed_arg(expressed)?;
+        let pt = point_arg(point)?;
+        let p = prepare(&[input("q", q, self.model.nq), input("v", v, self.model.nv)])?;
+        run(py, &self.model, &mut self.data, &p, out_shape, |m, d, i, o| {
+            kinematics::forward_kinematics_with_velocity(m, d, i[0], i[1])?;
+            f(m, d, fr, &pt, e, o)
+        })
+    }
     pub fn from_model(model: Model) -> Self {
         let data = Data::new(&model);
         PyRobot { model: Arc::new(model), data, frame_cache: FrameCache::default() }
@@ -347,13 +373,8 @@ impl PyRobot {
         expressed: &str,
         point: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let f = self.frame(frame)?;
-        let e = expressed_arg(expressed)?;
-        let pt = point_arg(point)?;
-        let p = prepare(&[input("q", q, self.model.nq), input("v", v, self.model.nv)])?;
-        run(py, &self.model, &mut self.data, &p, &[6], |m, d, i, o| {
-            kinematics::forward_kinematics_with_velocity(m, d, i[0], i[1])?;
-            o.copy_from_slice(kinematics::frame_jacobian_dot_times_v(m, d, f, &pt, e)?.as_slice());
+        self.with_frame_motion(py, q, v, frame, expressed, point, &[6], |m, d, f, pt, e, o| {
+            o.copy_from_slice(kinematics::frame_jacobian_dot_times_v(m, d, f, pt, e)?.as_slice());
             Ok(())
         })
     }
@@ -369,14 +390,9 @@ impl PyRobot {
         expressed: &str,
         point: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let f = self.frame(frame)?;
-        let e = expressed_arg(expressed)?;
-        let pt = point_arg(point)?;
         let nv = self.model.nv;
-        let p = prepare(&[input("q", q, self.model.nq), input("v", v, self.model.nv)])?;
-        run(py, &self.model, &mut self.data, &p, &[6, nv], |m, d, i, o| {
-            kinematics::forward_kinematics_with_velocity(m, d, i[0], i[1])?;
-            kinematics::frame_jacobian_dot(m, d, f, &pt, e, &mut row_major_view(o, 6, nv))
+        self.with_frame_motion(py, q, v, frame, expressed, point, &[6, nv], |m, d, f, pt, e, o| {
+            kinematics::frame_jacobian_dot(m, d, f, pt, e, &mut row_major_view(o, 6, nv))
         })
     }
 
@@ -391,13 +407,8 @@ impl PyRobot {
         expressed: &str,
         point: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let f = self.frame(frame)?;
-        let e = expressed_arg(expressed)?;
-        let pt = point_arg(point)?;
-        let p = prepare(&[input("q", q, self.model.nq), input("v", v, self.model.nv)])?;
-        run(py, &self.model, &mut self.data, &p, &[6], |m, d, i, o| {
-            kinematics::forward_kinematics_with_velocity(m, d, i[0], i[1])?;
-            o.copy_from_slice(kinematics::frame_velocity(m, d, f, &pt, e)?.as_slice());
+        self.with_frame_motion(py, q, v, frame, expressed, point, &[6], |m, d, f, pt, e, o| {
+            o.copy_from_slice(kinematics::frame_velocity(m, d, f, pt, e)?.as_slice());
             Ok(())
         })
     }
