@@ -605,10 +605,6 @@ fn task_rows(task: &str) -> PyResult<(usize, usize, Vec<RowKind>)> {
     })
 }
 
-fn point_or_zero(point: Option<&Bound<'_, PyAny>>) -> PyResult<Vec3> {
-    point.map(|p| vec3_arg("point", p)).transpose().map(|p| p.unwrap_or_else(Vec3::zeros))
-}
-
 /// J0 rows [r0, r0 + nr) of the point of a frame at the FK in `d`.
 fn basic_rows(m: &Model, d: &Data, frame: usize, point: &Vec3, r0: usize, nr: usize) -> opspace::Result<DMatrix<f64>> {
     let mut j = DMatrix::zeros(6, m.nv);
@@ -657,7 +653,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
         let f = self.frame(frame)?;
         let rep = task_rep(position, rotation)?;
-        let pt = point_or_zero(point)?;
+        let pt = crate::robot::point_arg(point)?;
         let p = prepare(&[input("q", q, self.model.nq)])?;
         run(py, &self.model, &mut self.data, &p, &[rep.dim()], |m, d, i, o| {
             kinematics::forward_kinematics(m, d, i[0])?;
@@ -680,7 +676,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
         let f = self.frame(frame)?;
         let rep = task_rep(position, rotation)?;
-        let pt = point_or_zero(point)?;
+        let pt = crate::robot::point_arg(point)?;
         let nv = self.model.nv;
         let p = prepare(&[input("q", q, self.model.nq)])?;
         run(py, &self.model, &mut self.data, &p, &[rep.dim(), nv], |m, d, i, o| {
@@ -706,7 +702,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
         let f = self.frame(frame)?;
         let (r0, nr, _) = task_rows(task)?;
-        let pt = point_or_zero(point)?;
+        let pt = crate::robot::point_arg(point)?;
         let k = nr.min(self.model.nv);
         let p = prepare(&[input("q", q, self.model.nq)])?;
         run(py, &self.model, &mut self.data, &p, &[k], |m, d, i, o| {
@@ -730,7 +726,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyAny>> {
         let f = self.frame(frame)?;
         let (r0, nr, _) = task_rows(task)?;
-        let pt = point_or_zero(point)?;
+        let pt = crate::robot::point_arg(point)?;
         let p = prepare(&[input("q", q, self.model.nq)])?;
         run_scalar(py, &self.model, &mut self.data, &p, |m, d, i| {
             kinematics::forward_kinematics(m, d, i[0])?;
@@ -756,7 +752,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyAny>> {
         let f = self.frame(frame)?;
         let (r0, nr, kinds) = task_rows(task)?;
-        let pt = point_or_zero(point)?;
+        let pt = crate::robot::point_arg(point)?;
         let p = prepare(&[input("q", q, self.model.nq)])?;
         let (a, _) = &p.arrays[0];
         let qs: Vec<f64> = unsafe { a.as_slice()? }.to_vec();

@@ -69,7 +69,7 @@ fn expressed_arg(s: &str) -> PyResult<Expressed> {
     s.parse::<Expressed>().py()
 }
 
-fn point_arg(point: Option<&Bound<'_, PyAny>>) -> PyResult<Vec3> {
+pub(crate) fn point_arg(point: Option<&Bound<'_, PyAny>>) -> PyResult<Vec3> {
     Ok(match point {
         Some(p) => {
             let a = vec_arg::<3>("point", p)?;
