@@ -64,7 +64,7 @@ impl PyRobot {
         run(py, &self.model, &mut self.data, &p, &[nf, 4, 4], |m, d, i, o| {
             kinematics::forward_kinematics(m, d, i[0])?;
             kinematics::update_frames(m, d);
-            for (k, x) in d.o_m_f.iter().enumerate() {
+            for (k, x) in d.kinematics.o_m_f.iter().enumerate() {
                 transform_to_slice(x, &mut o[16 * k..16 * (k + 1)]);
             }
             Ok(())

@@ -1,44 +1,64 @@
 //! The caller-owned workspace. One `Data` per thread; built once from a
-//! [`Model`], after which no algorithm allocates. Each stage writes its own part.
+//! [`Model`], after which no algorithm allocates. Each layer owns its part
+//! (kinematics, dynamics, task) and writes only that part; `Data` composes them.
+//!
+//! This module sits above `task` in the layer order (docs/architecture.md): it names
+//! the parts of the layers below it, and none of them imports it. The kinematics
+//! functions take `impl AsRef/AsMut<KinematicsData>`, the dynamics functions
+//! `impl DynamicsWorkspace` and the task conveniences `impl TaskWorkspace`, which
+//! `Data` implements here by borrowing its fields split.
 
+use crate::dynamics::{DynamicsData, DynamicsWorkspace};
+use crate::kinematics::KinematicsData;
 use crate::model::Model;
-use crate::spatial::{Motion, Transform};
+use crate::task::{TaskData, TaskWorkspace};
 
 /// Workspace of every algorithm. Fields are public for reading; which function
 /// writes which field is said in that function's doc comment.
 #[derive(Clone, Debug)]
 pub struct Data {
-    /// Pose of each body in its parent body (X_tree · X_J(q)); written by FK.
-    pub li_m_i: Vec<Transform>,
-    /// Pose of each body in the world; written by FK.
-    pub o_m_i: Vec<Transform>,
-    /// Pose of each frame in the world; written by [`crate::kinematics::update_frames`].
-    pub o_m_f: Vec<Transform>,
-    /// Spatial velocity of each body, world axes, at the world origin; written by FK with velocity.
-    pub ov: Vec<Motion>,
-    /// Spatial acceleration of each body at q̈ = 0 (the bias), world axes at the world origin;
-    /// written by FK with velocity.
-    pub oa: Vec<Motion>,
-    /// Composite inertias and centre of mass; written by [`crate::kinematics::center_of_mass`].
-    pub com: crate::kinematics::ComData,
+    /// Poses, velocities, bias accelerations, centre of mass (the kinematics layer's part).
+    pub kinematics: KinematicsData,
     /// Workspace of the dynamics algorithms.
-    pub dynamics: crate::dynamics::DynamicsData,
+    pub dynamics: DynamicsData,
     /// Workspace of the operational-space algorithms.
-    pub task: crate::task::TaskData,
+    pub task: TaskData,
 }
 
 impl Data {
     pub fn new(model: &Model) -> Self {
-        let nb = model.nbodies();
-        Data {
-            li_m_i: vec![Transform::identity(); nb],
-            o_m_i: vec![Transform::identity(); nb],
-            o_m_f: vec![Transform::identity(); model.frames.len()],
-            ov: vec![Motion::zero(); nb],
-            oa: vec![Motion::zero(); nb],
-            com: crate::kinematics::ComData::new(model),
-            dynamics: crate::dynamics::DynamicsData::new(model),
-            task: crate::task::TaskData::new(model),
-        }
+        Data { kinematics: KinematicsData::new(model), dynamics: DynamicsData::new(model), task: TaskData::new(model) }
+    }
+}
+
+impl AsRef<KinematicsData> for Data {
+    #[inline(always)]
+    fn as_ref(&self) -> &KinematicsData {
+        &self.kinematics
+    }
+}
+
+impl AsMut<KinematicsData> for Data {
+    #[inline(always)]
+    fn as_mut(&mut self) -> &mut KinematicsData {
+        &mut self.kinematics
+    }
+}
+
+impl DynamicsWorkspace for Data {
+    #[inline(always)]
+    fn parts(&self) -> (&KinematicsData, &DynamicsData) {
+        (&self.kinematics, &self.dynamics)
+    }
+    #[inline(always)]
+    fn parts_mut(&mut self) -> (&mut KinematicsData, &mut DynamicsData) {
+        (&mut self.kinematics, &mut self.dynamics)
+    }
+}
+
+impl TaskWorkspace for Data {
+    #[inline(always)]
+    fn task_parts_mut(&mut self) -> (&mut KinematicsData, &mut DynamicsData, &mut TaskData) {
+        (&mut self.kinematics, &mut self.dynamics, &mut self.task)
     }
 }

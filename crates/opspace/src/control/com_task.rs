@@ -85,7 +85,7 @@ impl ComTask {
     pub fn update(&mut self, model: &Model, data: &Data, t: f64, v: &[f64]) -> Result<()> {
         kinematics::com_jacobian(model, data, &mut self.jc)?;
         let h = kinematics::com_jacobian_dot_times_v(model, data);
-        let c = data.com.com;
+        let c = data.kinematics.com.com;
         let m = self.m;
         self.target.sample(t, &mut self.xd[..m], &mut self.vd[..m], &mut self.ad[..m]);
         for (r, &axis) in self.rows.iter().enumerate() {

@@ -17,8 +17,7 @@
 //!                     a_i = a'_i + S_i q̈_i
 //! ```
 
-use super::{check_fext, world_inertia, DynamicsData};
-use crate::data::Data;
+use super::{check_fext, world_inertia, DynamicsData, DynamicsWorkspace};
 use crate::error::{check_vector, Error, Result};
 use crate::kinematics::{body_pose, body_velocity};
 use crate::model::{Joint, Model};
@@ -88,14 +87,14 @@ macro_rules! with_dofs {
 ///
 /// Errors: [`Error::Singular`] if a joint's articulated inertia `D_i` is not
 /// positive (a massless subtree on a joint, so A is singular).
-pub fn aba(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f64], f_ext: Option<&[Force]>) -> Result<()> {
+pub fn aba(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64], v: &[f64], tau: &[f64], f_ext: Option<&[Force]>) -> Result<()> {
     model.check_q(q)?;
     super::check_data(model, data)?;
     model.check_v("v", v)?;
     check_vector("tau", tau, model.nv)?;
     check_fext(model, f_ext)?;
     velocities_and_bias(model, data, q, v, f_ext);
-    let dd = &mut data.dynamics;
+    let dd = data.parts_mut().1;
     for i in (0..model.nbodies()).rev() {
         with_dofs!(model.joints[i].nv, N => articulate::<N>(model, dd, tau, i)?);
     }
@@ -114,8 +113,9 @@ pub fn aba(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f64], f_
 /// columns of S, `c_i = v_i × S_i q̇_i`,
 /// `I^A_i = I_i` and `p^A_i = v_i ×* I_i v_i − f_i^ext`.
 #[inline(always)]
-fn velocities_and_bias(model: &Model, data: &mut Data, q: &[f64], v: &[f64], f_ext: Option<&[Force]>) {
-    let Data { li_m_i, o_m_i, ov, dynamics, .. } = data;
+fn velocities_and_bias(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64], v: &[f64], f_ext: Option<&[Force]>) {
+    let (kin, dynamics) = data.parts_mut();
+    let crate::kinematics::KinematicsData { li_m_i, o_m_i, ov, .. } = kin;
     let DynamicsData { s, c, ia, pa, .. } = dynamics;
     for (i, j) in model.joints.iter().enumerate() {
         let o = body_pose(model, i, q, li_m_i, o_m_i);

@@ -42,7 +42,7 @@
 //! These are reference functions: they allocate their results.
 
 use super::crba;
-use crate::data::Data;
+use super::DynamicsWorkspace;
 use crate::error::Result;
 use crate::model::Model;
 use crate::spatial::Force;
@@ -89,10 +89,10 @@ impl std::ops::IndexMut<(usize, usize, usize)> for Tensor3 {
 ///
 /// Reads `q`; runs [`crba`] first (writes what it writes, `A` in
 /// `data.dynamics.mass_matrix`).
-pub fn mass_matrix_derivatives(model: &Model, data: &mut Data, q: &[f64]) -> Result<Tensor3> {
+pub fn mass_matrix_derivatives(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> Result<Tensor3> {
     crba(model, data, q)?;
     let nv = model.nv;
-    let dd = &data.dynamics;
+    let dd = data.parts().1;
     let (s, ic) = (&dd.s, &dd.ic);
     let mut out = Tensor3::zeros(nv);
     let mut above = Vec::with_capacity(nv);
@@ -149,10 +149,10 @@ fn bracket_term(model: &Model, a_mat: &DMatrix<f64>, a: usize, b: usize, c: usiz
 }
 
 /// The connection coefficients `[(i, k, j)] = Γ_{i,kj} = ⟨∇_{X_k} X_j, X_i⟩`.
-fn connection(model: &Model, data: &mut Data, q: &[f64]) -> Result<Tensor3> {
+fn connection(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> Result<Tensor3> {
     let da = mass_matrix_derivatives(model, data, q)?;
     let n = model.nv;
-    let a = &data.dynamics.mass_matrix;
+    let a = &data.parts().1.mass_matrix;
     let has_multi_dof = model.joints.iter().any(|j| j.nv > 1);
     let mut g = Tensor3::zeros(n);
     for i in 0..n {
@@ -173,7 +173,7 @@ fn connection(model: &Model, data: &mut Data, q: &[f64]) -> Result<Tensor3> {
 /// `b(q, q̇)_i = Σ_jk b_ijk q̇_j q̇_k`; see the module doc for floating joints.
 ///
 /// Reads `q`; runs [`crba`] (writes what it writes).
-pub fn christoffel_symbols(model: &Model, data: &mut Data, q: &[f64]) -> Result<Tensor3> {
+pub fn christoffel_symbols(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> Result<Tensor3> {
     let g = connection(model, data, q)?;
     let n = model.nv;
     let mut b = Tensor3::zeros(n);
@@ -191,7 +191,7 @@ pub fn christoffel_symbols(model: &Model, data: &mut Data, q: &[f64]) -> Result<
 /// fixed base): `C q̇ = b(q, q̇)` and `Ȧ − 2C` is skew-symmetric.
 ///
 /// Reads `q`, `v`; runs [`crba`] (writes what it writes).
-pub fn coriolis_matrix(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<DMatrix<f64>> {
+pub fn coriolis_matrix(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64], v: &[f64]) -> Result<DMatrix<f64>> {
     model.check_v("v", v)?;
     let g = connection(model, data, q)?;
     let n = model.nv;

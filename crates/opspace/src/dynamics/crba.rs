@@ -14,8 +14,7 @@
 //! (branch-induced sparsity). Multi-dof (floating) joints are handled column by
 //! column through their motion subspace.
 
-use super::{world_inertia, DynamicsData};
-use crate::data::Data;
+use super::{world_inertia, DynamicsData, DynamicsWorkspace};
 use crate::error::Result;
 use crate::model::Model;
 
@@ -28,7 +27,7 @@ use crate::model::Model;
 /// `data.li_m_i` and `data.o_m_i` exactly as
 /// [`crate::kinematics::forward_kinematics`] does. Clears
 /// `data.dynamics.factorized`. Needs nothing to have run.
-pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
+pub fn crba(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> Result<()> {
     model.check_q(q)?;
     super::check_data(model, data)?;
     crate::kinematics::forward_kinematics(model, data, q)?;
@@ -42,8 +41,9 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
 /// A is written on its branch-induced pattern only (the diagonal and the dof-parent chains,
 /// both triangles); the entries outside it are the zeros of `DynamicsData::new`, which no
 /// algorithm writes, so A is not cleared per call.
-pub(crate) fn crba_at_poses(model: &Model, data: &mut Data) {
-    let Data { o_m_i, dynamics, .. } = data;
+pub(crate) fn crba_at_poses(model: &Model, data: &mut impl DynamicsWorkspace) {
+    let (kin, dynamics) = data.parts_mut();
+    let o_m_i = &kin.o_m_i;
     let DynamicsData { s, ic, mass_matrix, factorized, .. } = dynamics;
     let dof_parent = &model.dof_parent;
     for (i, j) in model.joints.iter().enumerate() {

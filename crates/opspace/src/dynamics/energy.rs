@@ -1,7 +1,7 @@
 //! Kinetic and potential energy, body by body (independent of A and g, so
 //! they check them: `T = ½ q̇ᵀ A q̇`, `g = ∂V/∂q`).
 
-use crate::data::Data;
+use super::DynamicsWorkspace;
 use crate::error::Result;
 use crate::kinematics::forward_kinematics;
 use crate::model::Model;
@@ -11,11 +11,12 @@ use crate::model::Model;
 ///
 /// Reads `q`, `v`. Writes `data.li_m_i` and the RNEA workspace field `v` of
 /// `data.dynamics`. Needs nothing to have run; allocates nothing.
-pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<f64> {
+pub fn kinetic_energy(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64], v: &[f64]) -> Result<f64> {
     model.check_q(q)?;
     super::check_data(model, data)?;
     model.check_v("v", v)?;
-    let Data { li_m_i, dynamics: dd, .. } = data;
+    let (kin, dd) = data.parts_mut();
+    let li_m_i = &mut kin.li_m_i;
     let mut t = 0.0;
     for (i, j) in model.joints.iter().enumerate() {
         let x = j.transform(q);
@@ -36,13 +37,13 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> R
 /// mass of body i; V = 0 with every centre of mass at the world origin).
 ///
 /// Reads `q`; runs forward kinematics (writes `data.li_m_i`, `data.o_m_i`).
-pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64> {
+pub fn potential_energy(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> Result<f64> {
     model.check_q(q)?;
     super::check_data(model, data)?;
     forward_kinematics(model, data, q)?;
     let mut v = 0.0;
     for (i, inertia) in model.inertias.iter().enumerate() {
-        let c = data.o_m_i[i].act_point(&inertia.com);
+        let c = data.parts().0.o_m_i[i].act_point(&inertia.com);
         v -= inertia.mass * model.gravity.dot(&c);
     }
     Ok(v)

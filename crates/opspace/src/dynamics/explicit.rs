@@ -13,16 +13,15 @@
 //!
 //! These functions allocate their results (they are not hot paths).
 
-use crate::data::Data;
 use crate::error::{Error, Result};
-use crate::kinematics::{forward_kinematics, frame_jacobian, Expressed};
+use crate::kinematics::{forward_kinematics, frame_jacobian, Expressed, KinematicsData};
 use crate::model::Model;
 use nalgebra::{DMatrix, DVector, Dyn, Matrix, StorageMut};
 
 /// The 6 × nv Jacobian `[J_v; J_ω]` of the centre of mass of body `body`, world axes.
 ///
 /// Needs [`crate::kinematics::forward_kinematics`]. Writes `out`.
-pub fn com_jacobian<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &Data, body: usize, out: &mut Matrix<f64, Dyn, Dyn, S>) -> Result<()> {
+pub fn com_jacobian<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &impl AsRef<KinematicsData>, body: usize, out: &mut Matrix<f64, Dyn, Dyn, S>) -> Result<()> {
     if body >= model.nbodies() {
         return Err(Error::invalid("body", format!("index {body} out of range (the model has {} bodies)", model.nbodies())));
     }
@@ -38,13 +37,14 @@ pub fn com_jacobian<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &Data, bo
 /// `A(q) = Σ (m_i J_viᵀ J_vi + J_ωiᵀ I_i J_ωi) + diag(armature)`.
 ///
 /// Reads `q`; runs forward kinematics (writes `data.li_m_i`, `data.o_m_i`).
-pub fn mass_matrix_explicit(model: &Model, data: &mut Data, q: &[f64]) -> Result<DMatrix<f64>> {
+pub fn mass_matrix_explicit(model: &Model, data: &mut impl AsMut<KinematicsData>, q: &[f64]) -> Result<DMatrix<f64>> {
     forward_kinematics(model, data, q)?;
+    let data = data.as_mut();
     let nv = model.nv;
     let mut a = DMatrix::zeros(nv, nv);
     let mut j = DMatrix::zeros(6, nv);
     for b in 0..model.nbodies() {
-        com_jacobian(model, data, b, &mut j)?;
+        com_jacobian(model, &*data, b, &mut j)?;
         let inertia = &model.inertias[b];
         let r = data.o_m_i[b].rot;
         let i_world = r * inertia.inertia_com * r.transpose();
@@ -61,12 +61,13 @@ pub fn mass_matrix_explicit(model: &Model, data: &mut Data, q: &[f64]) -> Result
 /// `g(q) = −Σ J_viᵀ m_i g`.
 ///
 /// Reads `q`; runs forward kinematics (writes `data.li_m_i`, `data.o_m_i`).
-pub fn gravity_explicit(model: &Model, data: &mut Data, q: &[f64]) -> Result<DVector<f64>> {
+pub fn gravity_explicit(model: &Model, data: &mut impl AsMut<KinematicsData>, q: &[f64]) -> Result<DVector<f64>> {
     forward_kinematics(model, data, q)?;
+    let data = data.as_mut();
     let mut g = DVector::zeros(model.nv);
     let mut j = DMatrix::zeros(6, model.nv);
     for b in 0..model.nbodies() {
-        com_jacobian(model, data, b, &mut j)?;
+        com_jacobian(model, &*data, b, &mut j)?;
         let w = model.gravity * model.inertias[b].mass;
         g -= j.rows(0, 3).transpose() * w;
     }

@@ -12,7 +12,7 @@
 //! fill-in appears. Nothing here allocates after set-up.
 //!
 //! * The model's own A: [`super::crba`] → [`factor_mass_matrix`] (in place in
-//!   `data.dynamics.ltdl`) → [`mass_matrix_factor`], an [`AFactor`] borrowing it,
+//!   `dd.ltdl`) → [`mass_matrix_factor`], an [`AFactor`] borrowing it,
 //!   or the `mass_matrix_*` solves. A solve before the factorization of the
 //!   current A returns an error.
 //! * Any other A with the sparsity of a model's tree (a user's matrix, a
@@ -22,8 +22,7 @@
 //! solves with A, L and Lᵀ, and the products with L⁻¹ on the sparsity pattern
 //! that give J A⁻¹ Jᵀ = Y D⁻¹ Yᵀ (Y = J L⁻¹) and A⁻¹ Jᵀ M = L⁻¹ D⁻¹ Yᵀ M.
 
-use super::DynamicsData;
-use crate::data::Data;
+use super::{DynamicsData, DynamicsWorkspace};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use nalgebra::{DMatrix, Dyn, Matrix, Storage, StorageMut};
@@ -72,14 +71,14 @@ fn factor_in_place(h: &mut DMatrix<f64>, lambda: &[usize]) -> std::result::Resul
 
 /// Factors `A = Lᵀ D L` (RBDA Table 6.3) from `data.dynamics.mass_matrix`.
 ///
-/// Needs [`super::crba`]. Writes `data.dynamics.ltdl` (D on the diagonal, L
-/// strictly below it) and sets `data.dynamics.factorized`.
+/// Needs [`super::crba`]. Writes `dd.ltdl` (D on the diagonal, L
+/// strictly below it) and sets `dd.factorized`.
 ///
 /// Errors: [`Error::Singular`] if a pivot `D_k` is not positive (A is not
 /// positive definite: a massless subtree on a joint).
-pub fn factor_mass_matrix(model: &Model, data: &mut Data) -> Result<()> {
+pub fn factor_mass_matrix(model: &Model, data: &mut impl DynamicsWorkspace) -> Result<()> {
     super::check_data(model, data)?;
-    let DynamicsData { ltdl, mass_matrix, factorized, .. } = &mut data.dynamics;
+    let DynamicsData { ltdl, mass_matrix, factorized, .. } = data.parts_mut().1;
     ltdl.as_mut_slice().copy_from_slice(mass_matrix.as_slice());
     *factorized = false;
     factor_in_place(ltdl, &model.dof_parent).map_err(|(k, hkk)| {
@@ -91,12 +90,12 @@ pub fn factor_mass_matrix(model: &Model, data: &mut Data) -> Result<()> {
 
 /// The factor of the model's A from the last [`factor_mass_matrix`], borrowed
 /// from `data`. Errors if A was not factored since the last [`super::crba`].
-pub fn mass_matrix_factor<'a>(model: &'a Model, data: &'a Data) -> Result<AFactor<'a>> {
+pub fn mass_matrix_factor<'a>(model: &'a Model, data: &'a impl DynamicsWorkspace) -> Result<AFactor<'a>> {
     super::check_data(model, data)?;
-    AFactor::of(model, &data.dynamics)
+    AFactor::of(model, data.parts().1)
 }
 
-fn check_factorized(model: &Model, data: &Data) -> Result<()> {
+fn check_factorized(model: &Model, data: &impl DynamicsWorkspace) -> Result<()> {
     mass_matrix_factor(model, data).map(|_| ())
 }
 
@@ -108,7 +107,7 @@ fn check_len(model: &Model, what: &str, n: usize) -> Result<()> {
 }
 
 /// `x ← A⁻¹ x` in place (nv entries). Needs [`factor_mass_matrix`].
-pub fn mass_matrix_solve_in_place(model: &Model, data: &Data, x: &mut [f64]) -> Result<()> {
+pub fn mass_matrix_solve_in_place(model: &Model, data: &impl DynamicsWorkspace, x: &mut [f64]) -> Result<()> {
     let f = mass_matrix_factor(model, data)?;
     check_len(model, "x", x.len())?;
     f.solve(x);
@@ -119,7 +118,7 @@ pub fn mass_matrix_solve_in_place(model: &Model, data: &Data, x: &mut [f64]) -> 
 /// Needs [`factor_mass_matrix`].
 pub fn mass_matrix_solve_matrix_in_place<S: StorageMut<f64, Dyn, Dyn>>(
     model: &Model,
-    data: &Data,
+    data: &impl DynamicsWorkspace,
     x: &mut Matrix<f64, Dyn, Dyn, S>,
 ) -> Result<()> {
     let f = mass_matrix_factor(model, data)?;
@@ -133,7 +132,7 @@ pub fn mass_matrix_solve_matrix_in_place<S: StorageMut<f64, Dyn, Dyn>>(
 /// `x ← L⁻ᵀ x` with the LTDL factor (nv entries): with `y = L⁻ᵀ x`,
 /// `xᵀ A⁻¹ x = yᵀ D⁻¹ y`, the route to `J A⁻¹ Jᵀ` that keeps sparsity.
 /// Needs [`factor_mass_matrix`].
-pub fn mass_matrix_lt_solve_in_place(model: &Model, data: &Data, x: &mut [f64]) -> Result<()> {
+pub fn mass_matrix_lt_solve_in_place(model: &Model, data: &impl DynamicsWorkspace, x: &mut [f64]) -> Result<()> {
     let f = mass_matrix_factor(model, data)?;
     check_len(model, "x", x.len())?;
     f.solve_lt(x);
@@ -141,7 +140,7 @@ pub fn mass_matrix_lt_solve_in_place(model: &Model, data: &Data, x: &mut [f64]) 
 }
 
 /// `x ← L⁻¹ x` with the LTDL factor (nv entries). Needs [`factor_mass_matrix`].
-pub fn mass_matrix_l_solve_in_place(model: &Model, data: &Data, x: &mut [f64]) -> Result<()> {
+pub fn mass_matrix_l_solve_in_place(model: &Model, data: &impl DynamicsWorkspace, x: &mut [f64]) -> Result<()> {
     let f = mass_matrix_factor(model, data)?;
     check_len(model, "x", x.len())?;
     f.solve_l(x);
@@ -149,18 +148,19 @@ pub fn mass_matrix_l_solve_in_place(model: &Model, data: &Data, x: &mut [f64]) -
 }
 
 /// `D_k`, the k-th pivot of the factorization. Needs [`factor_mass_matrix`].
-pub fn mass_matrix_d(data: &Data, k: usize) -> Result<f64> {
-    if !data.dynamics.factorized {
+pub fn mass_matrix_d(data: &impl DynamicsWorkspace, k: usize) -> Result<f64> {
+    let dd = data.parts().1;
+    if !dd.factorized {
         return Err(Error::invalid("mass matrix factorization", "not computed for the current A"));
     }
-    if k >= data.dynamics.ltdl.nrows() {
-        return Err(Error::invalid("k", format!("pivot index {k} out of range (nv = {})", data.dynamics.ltdl.nrows())));
+    if k >= dd.ltdl.nrows() {
+        return Err(Error::invalid("k", format!("pivot index {k} out of range (nv = {})", dd.ltdl.nrows())));
     }
-    Ok(data.dynamics.ltdl[(k, k)])
+    Ok(dd.ltdl[(k, k)])
 }
 
 /// Writes `A⁻¹` (nv × nv, full and symmetric) into `out`. Needs [`factor_mass_matrix`].
-pub fn mass_matrix_inverse<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &Data, out: &mut Matrix<f64, Dyn, Dyn, S>) -> Result<()> {
+pub fn mass_matrix_inverse<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &impl DynamicsWorkspace, out: &mut Matrix<f64, Dyn, Dyn, S>) -> Result<()> {
     check_factorized(model, data)?;
     if out.nrows() != model.nv || out.ncols() != model.nv {
         return Err(Error::shape("out", format!("({0}, {0})", model.nv), format!("({}, {})", out.nrows(), out.ncols())));

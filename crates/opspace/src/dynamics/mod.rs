@@ -23,7 +23,7 @@
 //!   equations as `Γ = A q̈ + b + g − Σ J_iᵀ f_i`). This is Pinocchio's `fext`
 //!   convention. [`body_force_from_world`] converts a world wrench.
 //! - Every function checks its inputs (shape, finiteness) and returns a
-//!   specific [`crate::Error`]; after [`crate::Data::new`] none of the
+//!   specific [`crate::Error`]; once the workspace is built none of the
 //!   recursive algorithms or the factorization allocates.
 
 mod aba;
@@ -47,8 +47,8 @@ pub use ltdl::{
 };
 pub use rnea::{bias_forces, coriolis_centrifugal, gravity, rnea};
 
-use crate::data::Data;
 use crate::error::{check_finite, Error, Result};
+use crate::kinematics::KinematicsData;
 use crate::model::Model;
 use crate::spatial::{Force, Inertia, Mat3, Motion, Transform, Vec3};
 use nalgebra::{DMatrix, DVector, Matrix6};
@@ -161,8 +161,8 @@ pub(crate) fn world_inertia(i: &Inertia, x: &Transform) -> OriginInertia {
 
 /// Checks that `data` was built for `model` (a mismatch is an error, not a panic).
 #[inline]
-pub(crate) fn check_data(model: &Model, data: &Data) -> Result<()> {
-    let dd = &data.dynamics;
+pub(crate) fn check_data(model: &Model, data: &impl DynamicsWorkspace) -> Result<()> {
+    let (data, dd) = data.parts();
     let nb = model.nbodies();
     // Data::new sizes every field from the model; these tell a Data built for another model.
     let ok = data.o_m_i.len() == nb && data.li_m_i.len() == nb && dd.f.len() == nb && dd.mass_matrix.nrows() == model.nv;
@@ -173,7 +173,19 @@ pub(crate) fn check_data(model: &Model, data: &Data) -> Result<()> {
     }
 }
 
-/// Workspace of the dynamics algorithms, preallocated by [`crate::Data::new`].
+/// The parts of a workspace the dynamics functions use, borrowed split by field: the
+/// kinematics part (read, and written as forward kinematics writes it by the recursions
+/// whose first pass is FK) and the dynamics part. The dynamics functions take any
+/// `impl DynamicsWorkspace`; the composite workspace `Data` (above the task layer)
+/// implements it, so this layer names nothing above it.
+pub trait DynamicsWorkspace: AsRef<KinematicsData> + AsMut<KinematicsData> {
+    /// The kinematics and dynamics parts, shared.
+    fn parts(&self) -> (&KinematicsData, &DynamicsData);
+    /// The kinematics and dynamics parts, each borrowed mutably (disjoint fields).
+    fn parts_mut(&mut self) -> (&mut KinematicsData, &mut DynamicsData);
+}
+
+/// Workspace of the dynamics algorithms, preallocated with the composite `Data`.
 /// Outputs are the public fields named in each function's doc comment; the
 /// others are intermediate quantities, documented for inspection.
 #[derive(Clone, Debug)]
@@ -201,7 +213,7 @@ pub struct DynamicsData {
     /// ABA: `u = τ − Sᵀ p^A`, one per dof.
     pub u: Vec<f64>,
     /// ABA: body accelerations `a_i` (q̈ included, with the fictitious `−g`), world axes
-    /// at the world origin. (Not `Data::oa`, the bias acceleration at q̈ = 0 without
+    /// at the world origin. (Not `KinematicsData::oa`, the bias acceleration at q̈ = 0 without
     /// gravity, written by forward kinematics with velocity.)
     pub a_world: Vec<Motion>,
     /// Output of [`rnea`]: Γ.
@@ -282,7 +294,7 @@ impl Default for DynamicsData {
 ///
 /// Needs the world pose of the body, `data.o_m_i[body]`
 /// ([`crate::kinematics::forward_kinematics`], [`crba`] or [`aba`] write it).
-pub fn body_force_from_world(model: &Model, data: &Data, body: usize, point: &Vec3, force: &Vec3, moment: &Vec3) -> Result<Force> {
+pub fn body_force_from_world(model: &Model, data: &impl AsRef<KinematicsData>, body: usize, point: &Vec3, force: &Vec3, moment: &Vec3) -> Result<Force> {
     if body >= model.nbodies() {
         return Err(Error::invalid("body", format!("index {body} out of range (the model has {} bodies)", model.nbodies())));
     }
@@ -291,7 +303,7 @@ pub fn body_force_from_world(model: &Model, data: &Data, body: usize, point: &Ve
     check_finite("moment", moment.as_slice())?;
     // world wrench at the world origin
     let w = Force { ang: moment + point.cross(force), lin: *force };
-    Ok(data.o_m_i[body].inv_act_force(&w))
+    Ok(data.as_ref().o_m_i[body].inv_act_force(&w))
 }
 
 /// Checks an optional external-force array: one finite [`Force`] per body.

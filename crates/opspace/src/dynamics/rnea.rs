@@ -8,8 +8,7 @@
 //! `f_i = I_i a_i + v_i ×* I_i v_i − f_i^ext`.
 //! Backward pass (i = N..1): `τ_i = S_iᵀ f_i`, `f_λ += λX_i* f_i`.
 
-use super::{check_fext, DynamicsData};
-use crate::data::Data;
+use super::{check_fext, DynamicsData, DynamicsWorkspace};
 use crate::error::Result;
 use crate::model::Model;
 use crate::spatial::{Force, Motion, Transform, Vec3};
@@ -28,7 +27,7 @@ enum Out {
 /// fields `v`, `a`, `f` of `data.dynamics` and the body poses in their parents
 /// `data.li_m_i` (as forward kinematics does; `data.o_m_i` is not written). Needs
 /// nothing to have run.
-pub fn rnea(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64], f_ext: Option<&[Force]>) -> Result<()> {
+pub fn rnea(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64], v: &[f64], a: &[f64], f_ext: Option<&[Force]>) -> Result<()> {
     model.check_q(q)?;
     super::check_data(model, data)?;
     model.check_v("v", v)?;
@@ -36,7 +35,7 @@ pub fn rnea(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64], f_e
     check_fext(model, f_ext)?;
     let a0 = Motion { ang: Vec3::zeros(), lin: -model.gravity };
     pass(model, data, q, Some(v), Some(a), a0, f_ext, Out::Tau);
-    for ((t, arm), ak) in data.dynamics.tau.iter_mut().zip(&model.armature).zip(a) {
+    for ((t, arm), ak) in data.parts_mut().1.tau.iter_mut().zip(&model.armature).zip(a) {
         *t += arm * ak; // the rotor inertia of the joint's own dof (A's armature diagonal)
     }
     Ok(())
@@ -45,7 +44,7 @@ pub fn rnea(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64], f_e
 /// The centrifugal and Coriolis vector `b(q, q̇)`: RNEA with `q̈ = 0` and no gravity.
 ///
 /// Reads `q`, `v`. Writes `data.dynamics.b` and what [`rnea`] writes but Γ.
-pub fn coriolis_centrifugal(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
+pub fn coriolis_centrifugal(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64], v: &[f64]) -> Result<()> {
     model.check_q(q)?;
     super::check_data(model, data)?;
     model.check_v("v", v)?;
@@ -57,7 +56,7 @@ pub fn coriolis_centrifugal(model: &Model, data: &mut Data, q: &[f64], v: &[f64]
 #[inline(always)]
 fn pass(
     model: &Model,
-    data: &mut Data,
+    data: &mut impl DynamicsWorkspace,
     q: &[f64],
     v: Option<&[f64]>,
     a: Option<&[f64]>,
@@ -65,7 +64,8 @@ fn pass(
     f_ext: Option<&[Force]>,
     which: Out,
 ) {
-    let Data { li_m_i: x_up, dynamics, .. } = data;
+    let (kin, dynamics) = data.parts_mut();
+    let x_up = &mut kin.li_m_i;
     let DynamicsData { v: vb, a: ab, f, tau, b, .. } = dynamics;
     let out = match which {
         Out::Tau => tau.as_mut_slice(),
@@ -112,8 +112,9 @@ fn pass(
 /// forward-kinematics pass at the same q (no joint transform, no sin/cos recomputed).
 /// Reads `v` (nv, checked by the caller). Writes `data.dynamics.tau` (= b + g) and the RNEA
 /// workspace; `data.dynamics.b` and `g` are left as they were.
-pub(crate) fn bias_at_poses(model: &Model, data: &mut Data, v: &[f64]) {
-    let Data { li_m_i: x_up, dynamics, .. } = data;
+pub(crate) fn bias_at_poses(model: &Model, data: &mut impl DynamicsWorkspace, v: &[f64]) {
+    let (kin, dynamics) = data.parts_mut();
+    let x_up = &mut kin.li_m_i;
     let DynamicsData { v: vb, a: ab, f, tau, .. } = dynamics;
     let a0 = Motion { ang: Vec3::zeros(), lin: -model.gravity };
     for (i, j) in model.joints.iter().enumerate() {
@@ -150,10 +151,11 @@ fn backward(model: &Model, x_up: &[Transform], f: &mut [Force], out: &mut [f64])
 /// gravity wrenches.
 ///
 /// Reads `q`. Writes `data.dynamics.g`, the RNEA workspace (`a`, `f`) and `data.li_m_i`.
-pub fn gravity(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
+pub fn gravity(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> Result<()> {
     model.check_q(q)?;
     super::check_data(model, data)?;
-    let Data { li_m_i: x_up, dynamics, .. } = data;
+    let (kin, dynamics) = data.parts_mut();
+    let x_up = &mut kin.li_m_i;
     let DynamicsData { a: ab, f, g, .. } = dynamics;
     let g0 = -model.gravity;
     for (i, j) in model.joints.iter().enumerate() {
@@ -179,14 +181,14 @@ pub fn gravity(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
 ///
 /// Reads `q` (nq), `v` (nv). Writes `data.dynamics.b`, `data.dynamics.g`,
 /// `data.dynamics.tau` (= b + g) and the RNEA workspace. Needs nothing to have run.
-pub fn bias_forces(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
+pub fn bias_forces(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64], v: &[f64]) -> Result<()> {
     model.check_q(q)?;
     super::check_data(model, data)?;
     model.check_v("v", v)?;
     let a0 = Motion { ang: Vec3::zeros(), lin: -model.gravity };
     pass(model, data, q, Some(v), None, a0, None, Out::Tau);
     gravity(model, data, q)?;
-    let DynamicsData { tau, b, g, .. } = &mut data.dynamics;
+    let DynamicsData { tau, b, g, .. } = data.parts_mut().1;
     b.copy_from(tau);
     *b -= &*g;
     Ok(())

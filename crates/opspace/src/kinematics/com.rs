@@ -20,13 +20,13 @@
 //! fixed joints' inertias are merged into their moving parent (DESIGN.md), so the total
 //! mass is the model's.
 
-use crate::data::Data;
+use super::KinematicsData;
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::spatial::{Inertia, Motion, Vec3};
 use nalgebra::{Dyn, Matrix, StorageMut};
 
-/// Workspace of the centre-of-mass functions (in [`Data`]).
+/// Workspace of the centre-of-mass functions (in [`KinematicsData`]).
 #[derive(Clone, Debug)]
 pub struct ComData {
     /// Composite (subtree) inertia of each body, world axes; written by [`center_of_mass`].
@@ -43,7 +43,8 @@ impl ComData {
 
 /// The centre of mass c (world). Needs [`super::forward_kinematics`]; writes
 /// `data.com` (composites and c).
-pub fn center_of_mass(model: &Model, data: &mut Data) -> Result<Vec3> {
+pub fn center_of_mass(model: &Model, data: &mut impl AsMut<KinematicsData>) -> Result<Vec3> {
+    let data = data.as_mut();
     let nb = model.nbodies();
     for i in 0..nb {
         data.com.composite[i] = model.inertias[i].transformed(&data.o_m_i[i]);
@@ -72,7 +73,8 @@ fn check_rows<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, rows: usize, out: &Ma
 }
 
 /// J_c (3 × nv, world axes). Needs [`center_of_mass`] at the same q. Writes all of `out`.
-pub fn com_jacobian<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &Data, out: &mut Matrix<f64, Dyn, Dyn, S>) -> Result<()> {
+pub fn com_jacobian<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &impl AsRef<KinematicsData>, out: &mut Matrix<f64, Dyn, Dyn, S>) -> Result<()> {
+    let data = data.as_ref();
     check_rows(model, 3, out, "com jacobian output")?;
     let m_tot = model.total_mass;
     for i in 0..model.nbodies() {
@@ -90,7 +92,8 @@ pub fn com_jacobian<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &Data, ou
 
 /// J̇_c q̇ (world). Needs [`super::forward_kinematics_with_velocity`] (velocities and bias
 /// accelerations) and [`center_of_mass`].
-pub fn com_jacobian_dot_times_v(model: &Model, data: &Data) -> Vec3 {
+pub fn com_jacobian_dot_times_v(model: &Model, data: &impl AsRef<KinematicsData>) -> Vec3 {
+    let data = data.as_ref();
     let mut acc = Vec3::zeros();
     for i in 0..model.nbodies() {
         let m = model.inertias[i].mass;
@@ -106,7 +109,8 @@ pub fn com_jacobian_dot_times_v(model: &Model, data: &Data) -> Vec3 {
 
 /// The centroidal momentum h_G = [M ċ; k_G] (linear; angular about c). Needs
 /// [`super::forward_kinematics_with_velocity`] and [`center_of_mass`].
-pub fn centroidal_momentum(model: &Model, data: &Data) -> (Vec3, Vec3) {
+pub fn centroidal_momentum(model: &Model, data: &impl AsRef<KinematicsData>) -> (Vec3, Vec3) {
+    let data = data.as_ref();
     let c = data.com.com;
     let (mut lin, mut ang) = (Vec3::zeros(), Vec3::zeros());
     for i in 0..model.nbodies() {
@@ -121,7 +125,8 @@ pub fn centroidal_momentum(model: &Model, data: &Data) -> (Vec3, Vec3) {
 
 /// The centroidal momentum matrix A_G (6 × nv, rows [linear; angular about c]) with
 /// h_G = A_G q̇. Needs [`center_of_mass`]. Writes all of `out`.
-pub fn centroidal_momentum_matrix<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &Data, out: &mut Matrix<f64, Dyn, Dyn, S>) -> Result<()> {
+pub fn centroidal_momentum_matrix<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &impl AsRef<KinematicsData>, out: &mut Matrix<f64, Dyn, Dyn, S>) -> Result<()> {
+    let data = data.as_ref();
     check_rows(model, 6, out, "centroidal momentum matrix output")?;
     let c = data.com.com;
     for i in 0..model.nbodies() {

@@ -1,7 +1,7 @@
 //! Forward kinematics: one forward pass over the tree (Featherstone 2008, §4.?):
 //! `liMi = X_tree · X_J(q_i)`, `oMi = oM_λ(i) · liMi`.
 
-use crate::data::Data;
+use super::KinematicsData;
 use crate::error::Result;
 use crate::model::Model;
 use crate::spatial::{Motion, Transform};
@@ -40,8 +40,9 @@ pub(crate) fn body_velocity(model: &Model, i: usize, vj: Motion, ov: &mut [Motio
 /// Forward kinematics of every body.
 ///
 /// Reads `q` (nq, finite). Writes `data.li_m_i` and `data.o_m_i`.
-pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
+pub fn forward_kinematics(model: &Model, data: &mut impl AsMut<KinematicsData>, q: &[f64]) -> Result<()> {
     model.check_q(q)?;
+    let data = data.as_mut();
     for i in 0..model.nbodies() {
         body_pose(model, i, q, &mut data.li_m_i, &mut data.o_m_i);
     }
@@ -56,7 +57,7 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
 /// Reads `q` (nq, finite). Writes `data.li_m_i` and `data.o_m_i` of those bodies; the
 /// entries of the other bodies are left as they were (stale), so run
 /// [`forward_kinematics`] before anything that reads them.
-pub fn forward_kinematics_support(model: &Model, data: &mut Data, q: &[f64], frame: usize) -> Result<()> {
+pub fn forward_kinematics_support(model: &Model, data: &mut impl AsMut<KinematicsData>, q: &[f64], frame: usize) -> Result<()> {
     model.check_q(q)?;
     model.check_frame(frame)?;
     // The path root → body, collected leaf-first on the stack (no allocation); a path
@@ -73,6 +74,7 @@ pub fn forward_kinematics_support(model: &Model, data: &mut Data, q: &[f64], fra
         n += 1;
         b = model.parent[i];
     }
+    let data = data.as_mut();
     for &i in path[..n].iter().rev() {
         body_pose(model, i, q, &mut data.li_m_i, &mut data.o_m_i);
     }
@@ -84,9 +86,10 @@ pub fn forward_kinematics_support(model: &Model, data: &mut Data, q: &[f64], fra
 /// Reads `q` (nq), `v` (nv). Writes what [`forward_kinematics`] writes and
 /// `data.ov`, `data.oa` (world axes, at the world origin):
 /// `V_i = V_λ + S_i q̇_i`, `A_i = A_λ + V_i × S_i q̇_i`.
-pub fn forward_kinematics_with_velocity(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
+pub fn forward_kinematics_with_velocity(model: &Model, data: &mut impl AsMut<KinematicsData>, q: &[f64], v: &[f64]) -> Result<()> {
     forward_kinematics(model, data, q)?;
     model.check_v("v", v)?;
+    let data = data.as_mut();
     for (i, j) in model.joints.iter().enumerate() {
         let vj = j.motion_world(&data.o_m_i[i], v);
         let vi = body_velocity(model, i, vj, &mut data.ov);
@@ -98,7 +101,8 @@ pub fn forward_kinematics_with_velocity(model: &Model, data: &mut Data, q: &[f64
 
 /// World pose of one frame; needs FK.
 #[inline]
-pub fn frame_pose(model: &Model, data: &Data, frame: usize) -> Result<Transform> {
+pub fn frame_pose(model: &Model, data: &impl AsRef<KinematicsData>, frame: usize) -> Result<Transform> {
+    let data = data.as_ref();
     model.check_frame(frame)?;
     let f = &model.frames[frame];
     Ok(match f.body {
@@ -108,7 +112,8 @@ pub fn frame_pose(model: &Model, data: &Data, frame: usize) -> Result<Transform>
 }
 
 /// World poses of all frames. Needs FK; writes `data.o_m_f`.
-pub fn update_frames(model: &Model, data: &mut Data) {
+pub fn update_frames(model: &Model, data: &mut impl AsMut<KinematicsData>) {
+    let data = data.as_mut();
     for (k, f) in model.frames.iter().enumerate() {
         data.o_m_f[k] = match f.body {
             Some(b) => data.o_m_i[b].compose(&f.placement),

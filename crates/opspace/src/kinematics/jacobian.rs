@@ -5,7 +5,7 @@
 //! world axes. `Expressed::Local` gives ¹J = diag(Rᵀ, Rᵀ) ⁰J, the same
 //! velocities in the frame's own axes (R = world orientation of the frame).
 
-use crate::data::Data;
+use super::KinematicsData;
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::spatial::{Mat3, Motion, Transform, Vec3};
@@ -38,7 +38,7 @@ fn check_out<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, out: &Matrix<f64, Dyn,
 
 /// World pose of the frame and world position of the point `point` (frame coordinates).
 #[inline]
-fn frame_and_point(model: &Model, data: &Data, frame: usize, point: &Vec3) -> Result<(Transform, Vec3)> {
+fn frame_and_point(model: &Model, data: &KinematicsData, frame: usize, point: &Vec3) -> Result<(Transform, Vec3)> {
     let x = super::fk::frame_pose(model, data, frame)?;
     let p = x.act_point(point);
     Ok((x, p))
@@ -47,7 +47,7 @@ fn frame_and_point(model: &Model, data: &Data, frame: usize, point: &Vec3) -> Re
 /// Calls `f(body, column, S)` with each world spatial column S (at the world origin)
 /// of each joint that supports `body`.
 #[inline]
-fn for_each_support_column(model: &Model, data: &Data, body: Option<usize>, mut f: impl FnMut(usize, usize, Motion)) {
+fn for_each_support_column(model: &Model, data: &KinematicsData, body: Option<usize>, mut f: impl FnMut(usize, usize, Motion)) {
     let mut b = body;
     while let Some(i) = b {
         model.joints[i].for_each_world_column(&data.o_m_i[i], |c, s| f(i, c, s));
@@ -70,12 +70,13 @@ fn write_col<S: StorageMut<f64, Dyn, Dyn>>(out: &mut Matrix<f64, Dyn, Dyn, S>, c
 /// `out` (6 × nv); columns of joints that do not move the frame are zero.
 pub fn frame_jacobian<S: StorageMut<f64, Dyn, Dyn>>(
     model: &Model,
-    data: &Data,
+    data: &impl AsRef<KinematicsData>,
     frame: usize,
     point: &Vec3,
     expressed: Expressed,
     out: &mut Matrix<f64, Dyn, Dyn, S>,
 ) -> Result<()> {
+    let data = data.as_ref();
     check_out(model, out)?;
     let (x, p) = frame_and_point(model, data, frame, point)?;
     let rt: Mat3 = x.rot.transpose();
@@ -107,7 +108,8 @@ pub fn frame_jacobian<S: StorageMut<f64, Dyn, Dyn>>(
 }
 
 /// Velocity `J q̇ = [v_p; ω]` of the point; needs [`super::forward_kinematics_with_velocity`].
-pub fn frame_velocity(model: &Model, data: &Data, frame: usize, point: &Vec3, expressed: Expressed) -> Result<Vector6<f64>> {
+pub fn frame_velocity(model: &Model, data: &impl AsRef<KinematicsData>, frame: usize, point: &Vec3, expressed: Expressed) -> Result<Vector6<f64>> {
+    let data = data.as_ref();
     let (x, p) = frame_and_point(model, data, frame, point)?;
     let (lin, ang) = match model.frames[frame].body {
         Some(b) => {
@@ -133,7 +135,8 @@ fn stack(expressed: Expressed, r: &Mat3, lin: &Vec3, ang: &Vec3) -> Vector6<f64>
 /// world vector in the frame's axes, `diag(Rᵀ, Rᵀ) ⁰J̇ q̇` (not `¹J̇ q̇`).
 ///
 /// Needs [`super::forward_kinematics_with_velocity`].
-pub fn frame_jacobian_dot_times_v(model: &Model, data: &Data, frame: usize, point: &Vec3, expressed: Expressed) -> Result<Vector6<f64>> {
+pub fn frame_jacobian_dot_times_v(model: &Model, data: &impl AsRef<KinematicsData>, frame: usize, point: &Vec3, expressed: Expressed) -> Result<Vector6<f64>> {
+    let data = data.as_ref();
     let (x, p) = frame_and_point(model, data, frame, point)?;
     let (lin, ang) = match model.frames[frame].body {
         Some(b) => {
@@ -153,12 +156,13 @@ pub fn frame_jacobian_dot_times_v(model: &Model, data: &Data, frame: usize, poin
 /// Needs [`super::forward_kinematics_with_velocity`]. Writes all of `out` (6 × nv).
 pub fn frame_jacobian_dot<S: StorageMut<f64, Dyn, Dyn>>(
     model: &Model,
-    data: &Data,
+    data: &impl AsRef<KinematicsData>,
     frame: usize,
     point: &Vec3,
     expressed: Expressed,
     out: &mut Matrix<f64, Dyn, Dyn, S>,
 ) -> Result<()> {
+    let data = data.as_ref();
     check_out(model, out)?;
     let (x, p) = frame_and_point(model, data, frame, point)?;
     out.fill(0.0);

@@ -11,3 +11,58 @@ pub use com::{center_of_mass, centroidal_momentum, centroidal_momentum_matrix, c
 pub use fk::{forward_kinematics, forward_kinematics_support, forward_kinematics_with_velocity, frame_pose, update_frames};
 pub(crate) use fk::{body_pose, body_velocity};
 pub use jacobian::{frame_jacobian, frame_jacobian_dot, frame_jacobian_dot_times_v, frame_velocity, Expressed};
+
+use crate::model::Model;
+use crate::spatial::{Motion, Transform};
+
+/// Workspace of the kinematics functions: the body and frame poses, body velocities and
+/// bias accelerations, and the centre-of-mass quantities. Each quantity is stored once;
+/// which function writes which field is said in that function's doc comment.
+///
+/// The kinematics functions take any `impl AsRef<KinematicsData>` (reading) or
+/// `impl AsMut<KinematicsData>` (writing): this part alone, or a composite workspace that
+/// holds it (the crate's `Data`), so that `&mut data` call sites need no change.
+#[derive(Clone, Debug)]
+pub struct KinematicsData {
+    /// Pose of each body in its parent body (X_tree · X_J(q)); written by FK.
+    pub li_m_i: Vec<Transform>,
+    /// Pose of each body in the world; written by FK.
+    pub o_m_i: Vec<Transform>,
+    /// Pose of each frame in the world; written by [`update_frames`].
+    pub o_m_f: Vec<Transform>,
+    /// Spatial velocity of each body, world axes, at the world origin; written by FK with velocity.
+    pub ov: Vec<Motion>,
+    /// Spatial acceleration of each body at q̈ = 0 (the bias), world axes at the world origin;
+    /// written by FK with velocity.
+    pub oa: Vec<Motion>,
+    /// Composite inertias and centre of mass; written by [`center_of_mass`].
+    pub com: ComData,
+}
+
+impl KinematicsData {
+    pub fn new(model: &Model) -> Self {
+        let nb = model.nbodies();
+        KinematicsData {
+            li_m_i: vec![Transform::identity(); nb],
+            o_m_i: vec![Transform::identity(); nb],
+            o_m_f: vec![Transform::identity(); model.frames.len()],
+            ov: vec![Motion::zero(); nb],
+            oa: vec![Motion::zero(); nb],
+            com: ComData::new(model),
+        }
+    }
+}
+
+impl AsRef<KinematicsData> for KinematicsData {
+    #[inline(always)]
+    fn as_ref(&self) -> &KinematicsData {
+        self
+    }
+}
+
+impl AsMut<KinematicsData> for KinematicsData {
+    #[inline(always)]
+    fn as_mut(&mut self) -> &mut KinematicsData {
+        self
+    }
+}

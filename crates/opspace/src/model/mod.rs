@@ -2,7 +2,7 @@
 //!
 //! A [`Model`] is built once, by [`ModelBuilder::build`], which validates the
 //! whole description (topology, numbers, inertias, names). After that nothing
-//! in it changes; all state lives in [`crate::Data`].
+//! in it changes; all state lives in the caller's workspace (`Data`).
 //!
 //! Bodies are indexed in depth-first order so that `parent[i] < i`. A body is
 //! created by each *moving* joint (revolute, continuous, prismatic, floating);

@@ -219,7 +219,7 @@ impl Simulator {
             };
             let x = kinematics::frame_pose(&self.model, &self.data, cp.frame)?;
             let p = x.act_point(&cp.point);
-            let pdot = self.data.ov[body].point_velocity(&p);
+            let pdot = self.data.kinematics.ov[body].point_velocity(&p);
             let f = plane.force(&p, &pdot);
             self.contact_forces[c] = f;
             if f != Vec3::zeros() {

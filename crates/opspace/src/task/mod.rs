@@ -12,9 +12,18 @@ pub use position::*;
 pub use rotation::*;
 pub use task_jacobian::*;
 
+use crate::dynamics::{DynamicsData, DynamicsWorkspace};
+use crate::kinematics::KinematicsData;
 use crate::model::Model;
 
-/// Workspace of the operational-space algorithms (preallocated by [`crate::Data::new`]).
+/// The parts of a workspace the task-level conveniences use, borrowed split by field
+/// (kinematics, dynamics, task). The composite workspace `Data` (above this layer)
+/// implements it.
+pub trait TaskWorkspace: DynamicsWorkspace {
+    fn task_parts_mut(&mut self) -> (&mut KinematicsData, &mut DynamicsData, &mut TaskData);
+}
+
+/// Workspace of the operational-space algorithms (preallocated with the composite `Data`).
 #[derive(Clone, Debug)]
 pub struct TaskData {
     /// Λ, μ, p, J̄, N of a frame's 6-D task (resized for other task dimensions).

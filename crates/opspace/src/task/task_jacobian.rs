@@ -11,9 +11,8 @@
 use crate::linalg::dense::{check_out, MatMut};
 use super::position::PositionRep;
 use super::rotation::RotationRep;
-use crate::data::Data;
 use crate::error::{check_vector, Error, Result};
-use crate::kinematics::{frame_jacobian, frame_pose, Expressed};
+use crate::kinematics::{frame_jacobian, frame_pose, Expressed, KinematicsData};
 use crate::model::Model;
 use crate::spatial::{Transform, Vec3};
 use nalgebra::DMatrix;
@@ -184,7 +183,7 @@ impl TaskJacobianWorkspace {
 
 /// x(q): the task coordinates of the point `point` (frame coordinates) of `frame`,
 /// into `out` (m). The rotation is the frame's. Needs [`crate::kinematics::forward_kinematics`].
-pub fn task_coordinates(model: &Model, data: &Data, frame: usize, point: &Vec3, rep: &TaskRepresentation, out: &mut [f64]) -> Result<()> {
+pub fn task_coordinates(model: &Model, data: &impl AsRef<KinematicsData>, frame: usize, point: &Vec3, rep: &TaskRepresentation, out: &mut [f64]) -> Result<()> {
     let pose = frame_pose(model, data, frame)?;
     let p = Transform::new(pose.rot, pose.act_point(point));
     rep.coordinates(&p, out)
@@ -196,7 +195,7 @@ pub fn task_coordinates(model: &Model, data: &Data, frame: usize, point: &Vec3, 
 /// Allocates nothing. Errors at the representation's singularities.
 pub fn task_jacobian_into(
     model: &Model,
-    data: &Data,
+    data: &impl AsRef<KinematicsData>,
     frame: usize,
     point: &Vec3,
     rep: &TaskRepresentation,
@@ -226,7 +225,7 @@ pub fn task_jacobian_into(
 }
 
 /// Allocating form of [`task_jacobian_into`] for the frame origin.
-pub fn task_jacobian(model: &Model, data: &Data, frame: usize, rep: &TaskRepresentation) -> Result<DMatrix<f64>> {
+pub fn task_jacobian(model: &Model, data: &impl AsRef<KinematicsData>, frame: usize, rep: &TaskRepresentation) -> Result<DMatrix<f64>> {
     let mut ws = TaskJacobianWorkspace::new(model);
     let mut out = DMatrix::zeros(rep.dim(), model.nv);
     task_jacobian_into(model, data, frame, &Vec3::zeros(), rep, &mut ws, out.as_view_mut())?;

@@ -3,6 +3,8 @@
 
 use super::{task_dynamics, Regularization, Regularized};
 use crate::dynamics::AFactor;
+use crate::kinematics::KinematicsData;
+use crate::task::{TaskData, TaskWorkspace};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use nalgebra::DMatrix;
@@ -23,17 +25,18 @@ pub enum TaskSpec<'a> {
 /// dimension, which allocates only when it changes), for a frame task
 /// `data.task.jacobian` and `jdot_v`, and what the kinematics and dynamics
 /// functions write (b and g in `data.dynamics`). Needs nothing to have run.
-pub fn model_task_dynamics(model: &Model, data: &mut crate::Data, q: &[f64], v: &[f64], task: TaskSpec, reg: Regularization) -> Result<Regularized> {
+pub fn model_task_dynamics(model: &Model, data: &mut impl TaskWorkspace, q: &[f64], v: &[f64], task: TaskSpec, reg: Regularization) -> Result<Regularized> {
     use crate::{dynamics as dy, kinematics as kin};
     let n = model.nv;
     kin::forward_kinematics_with_velocity(model, data, q, v)?;
     if let TaskSpec::Frame(f) = task {
-        frame_task(model, data, f)?;
+        let (kd, _, td) = data.task_parts_mut();
+        frame_task(model, kd, td, f)?;
     }
     dy::crba(model, data, q)?;
     dy::factor_mass_matrix(model, data)?;
     dy::bias_forces(model, data, q, v)?;
-    let crate::Data { dynamics, task: td, .. } = data;
+    let (_, dynamics, td) = data.task_parts_mut();
     let dynamics = &*dynamics;
     let (j, h): (&DMatrix<f64>, &[f64]) = match task {
         TaskSpec::Frame(_) => (&td.jacobian, td.jdot_v.as_slice()),
@@ -47,21 +50,14 @@ pub fn model_task_dynamics(model: &Model, data: &mut crate::Data, q: &[f64], v: 
     task_dynamics(&f, j, h, dynamics.b.as_slice(), dynamics.g.as_slice(), reg, &mut td.task)
 }
 
-/// The world Jacobian of frame `f`'s origin and its J̇q̇ into `data.task.jacobian`
-/// and `data.task.jdot_v`. Needs forward kinematics with velocity.
-fn frame_task(model: &Model, data: &mut crate::Data, f: usize) -> Result<()> {
+/// The world Jacobian of frame `f`'s origin and its J̇q̇ into `td.jacobian` and
+/// `td.jdot_v`. Needs forward kinematics with velocity.
+fn frame_task(model: &Model, kd: &KinematicsData, td: &mut TaskData, f: usize) -> Result<()> {
     use crate::kinematics as kin;
     let origin = crate::spatial::Vec3::zeros();
-    // frame_jacobian reads the whole of `data` (kinematics and dynamics parts) and
-    // writes its output, which lives in `data.task`: the output is taken out for
-    // the call (a move of the matrix header, no allocation) until kinematics
-    // takes its own part of the workspace (docs/architecture.md, "Workspaces").
-    let mut jac = std::mem::replace(&mut data.task.jacobian, DMatrix::zeros(0, 0));
-    let r = kin::frame_jacobian(model, data, f, &origin, kin::Expressed::World, &mut jac);
-    data.task.jacobian = jac;
-    r?;
-    let h = kin::frame_jacobian_dot_times_v(model, data, f, &origin, kin::Expressed::World)?;
-    data.task.jdot_v.copy_from_slice(h.as_slice());
+    kin::frame_jacobian(model, kd, f, &origin, kin::Expressed::World, &mut td.jacobian)?;
+    let h = kin::frame_jacobian_dot_times_v(model, kd, f, &origin, kin::Expressed::World)?;
+    td.jdot_v.copy_from_slice(h.as_slice());
     Ok(())
 }
 
