@@ -221,6 +221,23 @@ pub fn run_multi<'py, F>(
 where
     F: Fn(&Model, &mut Data, &[&[f64]], &mut [&mut [f64]]) -> opspace::Result<()> + Sync,
 {
+    run_multi_with(py, model, data, prepared, out_shapes, || (), |m, d, _, i, o| f(m, d, i, o))
+}
+
+/// [`run_multi`] with a scratch `new_extra()` beside the `Data`: made once for a single
+/// item and once per chunk of a batch (as [`batch_map`] makes its workspaces), not per item.
+pub fn run_multi_with<'py, X, F>(
+    py: Python<'py>,
+    model: &Model,
+    data: &mut Data,
+    prepared: &Prepared<'py>,
+    out_shapes: &[&[usize]],
+    new_extra: impl Fn() -> X + Sync,
+    f: F,
+) -> PyResult<Vec<Bound<'py, PyArrayDyn<f64>>>>
+where
+    F: Fn(&Model, &mut Data, &mut X, &[&[f64]], &mut [&mut [f64]]) -> opspace::Result<()> + Sync,
+{
     let sizes: Vec<usize> = out_shapes.iter().map(|s| s.iter().product()).collect();
     match prepared.batch {
         None => {
@@ -234,7 +251,7 @@ where
                 ins[k] = unsafe { a.as_slice().expect("contiguous") };
             }
             let mut outs_sl: Vec<&mut [f64]> = outs.iter().map(|a| unsafe { a.as_slice_mut().expect("contiguous") }).collect();
-            guarded(|| f(model, data, &ins[..prepared.arrays.len()], &mut outs_sl)).py()?;
+            guarded(|| f(model, data, &mut new_extra(), &ins[..prepared.arrays.len()], &mut outs_sl)).py()?;
             Ok(outs)
         }
         Some(n) => {
@@ -255,7 +272,7 @@ where
             let nin = inputs.len();
             let nout = ptrs.len();
             assert!(nout <= MAX_ARGS, "at most {MAX_ARGS} outputs");
-            batch_map(py, model, n, || (), |d, _, k| {
+            batch_map(py, model, n, new_extra, |d, x, k| {
                 const EMPTY: &[f64] = &[];
                 let mut ins: [&[f64]; MAX_ARGS] = [EMPTY; MAX_ARGS];
                 for (slot, (v, w)) in ins.iter_mut().zip(&inputs) {
@@ -266,7 +283,7 @@ where
                     // SAFETY: item k writes only its own disjoint slice of each output.
                     *slot = unsafe { std::slice::from_raw_parts_mut(p.0.add(k * s), s) };
                 }
-                f(model, d, &ins[..nin], &mut outs_sl[..nout])
+                f(model, d, x, &ins[..nin], &mut outs_sl[..nout])
             })?;
             Ok(outs)
         }
@@ -347,7 +364,23 @@ pub fn run<'py, F>(
 where
     F: Fn(&Model, &mut Data, &[&[f64]], &mut [f64]) -> opspace::Result<()> + Sync,
 {
-    let mut v = run_multi(py, model, data, prepared, &[out_shape], |m, d, i, o| f(m, d, i, &mut *o[0]))?;
+    run_with(py, model, data, prepared, out_shape, || (), |m, d, _, i, o| f(m, d, i, o))
+}
+
+/// [`run_multi_with`] with one output.
+pub fn run_with<'py, X, F>(
+    py: Python<'py>,
+    model: &Model,
+    data: &mut Data,
+    prepared: &Prepared<'py>,
+    out_shape: &[usize],
+    new_extra: impl Fn() -> X + Sync,
+    f: F,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+where
+    F: Fn(&Model, &mut Data, &mut X, &[&[f64]], &mut [f64]) -> opspace::Result<()> + Sync,
+{
+    let mut v = run_multi_with(py, model, data, prepared, &[out_shape], new_extra, |m, d, x, i, o| f(m, d, x, i, &mut *o[0]))?;
     Ok(v.pop().expect("one output"))
 }
 
@@ -356,9 +389,24 @@ pub fn run_scalar<'py, F>(py: Python<'py>, model: &Model, data: &mut Data, prepa
 where
     F: Fn(&Model, &mut Data, &[&[f64]]) -> opspace::Result<f64> + Sync,
 {
+    run_scalar_with(py, model, data, prepared, || (), |m, d, _, i| f(m, d, i))
+}
+
+/// [`run_with`] for a scalar result: a float for single inputs, an (N,) array for batches.
+pub fn run_scalar_with<'py, X, F>(
+    py: Python<'py>,
+    model: &Model,
+    data: &mut Data,
+    prepared: &Prepared<'py>,
+    new_extra: impl Fn() -> X + Sync,
+    f: F,
+) -> PyResult<Bound<'py, PyAny>>
+where
+    F: Fn(&Model, &mut Data, &mut X, &[&[f64]]) -> opspace::Result<f64> + Sync,
+{
     let batch = prepared.batch.is_some();
-    let a = run(py, model, data, prepared, &[], |m, d, i, o| {
-        o[0] = f(m, d, i)?;
+    let a = run_with(py, model, data, prepared, &[], new_extra, |m, d, x, i, o| {
+        o[0] = f(m, d, x, i)?;
         Ok(())
     })?;
     if batch {

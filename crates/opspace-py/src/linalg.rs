@@ -324,6 +324,26 @@ fn basic_rows(m: &Model, d: &Data, frame: usize, point: &Vec3, r0: usize, nr: us
     Ok(j.rows(r0, nr).into_owned())
 }
 
+/// The scratch of `singular_values` and `manipulability`: the frame Jacobian and the
+/// SVD workspace, made once per call (per batch chunk), not per item.
+struct SigmaWork {
+    j: DMatrix<f64>,
+    ws: inv::InverseWorkspace,
+}
+
+impl SigmaWork {
+    fn new(t: &BasicTask, nv: usize) -> Self {
+        SigmaWork { j: DMatrix::zeros(6, nv), ws: inv::InverseWorkspace::new(t.nr, nv) }
+    }
+
+    /// σ (decreasing, min(nr, nv) values) of the task's rows of J0 at `q`, into `out`.
+    fn sigma(&mut self, m: &Model, d: &mut Data, t: &BasicTask, q: &[f64], out: &mut [f64]) -> opspace::Result<()> {
+        kinematics::forward_kinematics(m, d, q)?;
+        kinematics::frame_jacobian(m, d, t.frame, &t.point, Expressed::World, &mut self.j)?;
+        inv::singular_values_into(self.j.rows(t.r0, t.nr), &mut self.ws, out)
+    }
+}
+
 #[pymethods]
 impl PyRobot {
     /// Singular values (decreasing) of the basic Jacobian of `frame`: `task` 'pose'
@@ -337,15 +357,11 @@ impl PyRobot {
         task: &str,
         point: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
-        let BasicTask { frame: f, r0, nr, kinds: _, point: pt } = BasicTask::parse(self, frame, task, point)?;
-        let k = nr.min(self.model.nv);
+        let t = BasicTask::parse(self, frame, task, point)?;
+        let k = t.nr.min(self.model.nv);
         let p = prepare(&[input("q", q, self.model.nq)])?;
-        run(py, &self.model, &mut self.data, &p, &[k], |m, d, i, o| {
-            kinematics::forward_kinematics(m, d, i[0])?;
-            let j = basic_rows(m, d, f, &pt, r0, nr)?;
-            let mut ws = inv::InverseWorkspace::new(nr, m.nv);
-            inv::singular_values_into(j.as_view(), &mut ws, o)
-        })
+        let nv = self.model.nv;
+        run_with(py, &self.model, &mut self.data, &p, &[k], || SigmaWork::new(&t, nv), |m, d, w, i, o| w.sigma(m, d, &t, i[0], o))
     }
 
     /// Yoshikawa's manipulability √det(JJᵀ) of the basic Jacobian of `frame`
@@ -359,12 +375,14 @@ impl PyRobot {
         task: &str,
         point: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let BasicTask { frame: f, r0, nr, kinds: _, point: pt } = BasicTask::parse(self, frame, task, point)?;
+        let t = BasicTask::parse(self, frame, task, point)?;
         let p = prepare(&[input("q", q, self.model.nq)])?;
-        run_scalar(py, &self.model, &mut self.data, &p, |m, d, i| {
-            kinematics::forward_kinematics(m, d, i[0])?;
-            let j = basic_rows(m, d, f, &pt, r0, nr)?;
-            sing::manipulability(&j)
+        let nv = self.model.nv;
+        run_scalar_with(py, &self.model, &mut self.data, &p, || SigmaWork::new(&t, nv), |m, d, w, i| {
+            let mut s = [0.0; 6];
+            let k = t.nr.min(m.nv);
+            w.sigma(m, d, &t, i[0], &mut s[..k])?;
+            Ok(sing::manipulability_from(t.nr, m.nv, &s[..k]))
         })
     }
 

@@ -125,10 +125,12 @@ pub fn rank(j: &DMatrix<f64>, tol: Option<f64>) -> Result<usize> {
 /// Yoshikawa's manipulability √det(JJᵀ) = Π σ_i (0 when m > n).
 pub fn manipulability(j: &DMatrix<f64>) -> Result<f64> {
     let s = svd(j)?;
-    Ok(manipulability_from(j.nrows(), j.ncols(), &s.sigma))
+    Ok(manipulability_from(j.nrows(), j.ncols(), s.sigma.as_slice()))
 }
 
-fn manipulability_from(m: usize, n: usize, sigma: &DVector<f64>) -> f64 {
+/// Π σ_i from the singular values of an m × n matrix (0 when m > n): what
+/// [`manipulability`] returns, for callers that computed σ themselves.
+pub fn manipulability_from(m: usize, n: usize, sigma: &[f64]) -> f64 {
     if m > n {
         0.0
     } else {
@@ -313,7 +315,7 @@ pub fn analyze(j: &DMatrix<f64>, rows: &[RowKind], tol: Option<f64>) -> Result<S
     }
     let null_motions = s.v.columns(rank.min(n), n - rank.min(n)).into_owned();
     Ok(SingularityReport {
-        manipulability: manipulability_from(m, n, &s.sigma),
+        manipulability: manipulability_from(m, n, s.sigma.as_slice()),
         condition_number: condition_from(&s.sigma),
         svd: s,
         tolerance,
