@@ -236,6 +236,63 @@ impl Transform {
     }
 }
 
+/// The vector-space operators of a spatial vector type with fields `ang`, `lin`
+/// ([`Motion`], [`Force`]): `zero`, `new`, `scale`, and `+`, `−`, `+=`, `−=`, unary `−`,
+/// component-wise.
+macro_rules! spatial_vector_ops {
+    ($t:ident) => {
+        impl $t {
+            #[inline]
+            pub fn zero() -> Self {
+                Self { ang: Vec3::zeros(), lin: Vec3::zeros() }
+            }
+            #[inline]
+            pub fn new(ang: Vec3, lin: Vec3) -> Self {
+                Self { ang, lin }
+            }
+            #[inline]
+            pub fn scale(&self, s: f64) -> $t {
+                $t { ang: self.ang * s, lin: self.lin * s }
+            }
+        }
+        impl std::ops::Add for $t {
+            type Output = $t;
+            #[inline]
+            fn add(self, o: $t) -> $t {
+                $t { ang: self.ang + o.ang, lin: self.lin + o.lin }
+            }
+        }
+        impl std::ops::Sub for $t {
+            type Output = $t;
+            #[inline]
+            fn sub(self, o: $t) -> $t {
+                $t { ang: self.ang - o.ang, lin: self.lin - o.lin }
+            }
+        }
+        impl std::ops::AddAssign for $t {
+            #[inline]
+            fn add_assign(&mut self, o: $t) {
+                self.ang += o.ang;
+                self.lin += o.lin;
+            }
+        }
+        impl std::ops::SubAssign for $t {
+            #[inline]
+            fn sub_assign(&mut self, o: $t) {
+                self.ang -= o.ang;
+                self.lin -= o.lin;
+            }
+        }
+        impl std::ops::Neg for $t {
+            type Output = $t;
+            #[inline]
+            fn neg(self) -> $t {
+                $t { ang: -self.ang, lin: -self.lin }
+            }
+        }
+    };
+}
+
 /// Spatial motion `(ω, v)`.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Motion {
@@ -244,14 +301,6 @@ pub struct Motion {
 }
 
 impl Motion {
-    #[inline]
-    pub fn zero() -> Self {
-        Self { ang: Vec3::zeros(), lin: Vec3::zeros() }
-    }
-    #[inline]
-    pub fn new(ang: Vec3, lin: Vec3) -> Self {
-        Self { ang, lin }
-    }
     /// `self ×ₘ m` (Featherstone's `crm`).
     #[inline]
     pub fn cross(&self, m: &Motion) -> Motion {
@@ -272,40 +321,9 @@ impl Motion {
     pub fn dot(&self, f: &Force) -> f64 {
         self.ang.dot(&f.ang) + self.lin.dot(&f.lin)
     }
-    #[inline]
-    pub fn scale(&self, s: f64) -> Motion {
-        Motion { ang: self.ang * s, lin: self.lin * s }
-    }
 }
 
-impl std::ops::Add for Motion {
-    type Output = Motion;
-    #[inline]
-    fn add(self, o: Motion) -> Motion {
-        Motion { ang: self.ang + o.ang, lin: self.lin + o.lin }
-    }
-}
-impl std::ops::Sub for Motion {
-    type Output = Motion;
-    #[inline]
-    fn sub(self, o: Motion) -> Motion {
-        Motion { ang: self.ang - o.ang, lin: self.lin - o.lin }
-    }
-}
-impl std::ops::AddAssign for Motion {
-    #[inline]
-    fn add_assign(&mut self, o: Motion) {
-        self.ang += o.ang;
-        self.lin += o.lin;
-    }
-}
-impl std::ops::Neg for Motion {
-    type Output = Motion;
-    #[inline]
-    fn neg(self) -> Motion {
-        Motion { ang: -self.ang, lin: -self.lin }
-    }
-}
+spatial_vector_ops!(Motion);
 
 /// Spatial force `(n, f)`.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -314,55 +332,7 @@ pub struct Force {
     pub lin: Vec3,
 }
 
-impl Force {
-    #[inline]
-    pub fn zero() -> Self {
-        Self { ang: Vec3::zeros(), lin: Vec3::zeros() }
-    }
-    #[inline]
-    pub fn new(ang: Vec3, lin: Vec3) -> Self {
-        Self { ang, lin }
-    }
-    #[inline]
-    pub fn scale(&self, s: f64) -> Force {
-        Force { ang: self.ang * s, lin: self.lin * s }
-    }
-}
-impl std::ops::Add for Force {
-    type Output = Force;
-    #[inline]
-    fn add(self, o: Force) -> Force {
-        Force { ang: self.ang + o.ang, lin: self.lin + o.lin }
-    }
-}
-impl std::ops::Sub for Force {
-    type Output = Force;
-    #[inline]
-    fn sub(self, o: Force) -> Force {
-        Force { ang: self.ang - o.ang, lin: self.lin - o.lin }
-    }
-}
-impl std::ops::AddAssign for Force {
-    #[inline]
-    fn add_assign(&mut self, o: Force) {
-        self.ang += o.ang;
-        self.lin += o.lin;
-    }
-}
-impl std::ops::SubAssign for Force {
-    #[inline]
-    fn sub_assign(&mut self, o: Force) {
-        self.ang -= o.ang;
-        self.lin -= o.lin;
-    }
-}
-impl std::ops::Neg for Force {
-    type Output = Force;
-    #[inline]
-    fn neg(self) -> Force {
-        Force { ang: -self.ang, lin: -self.lin }
-    }
-}
+spatial_vector_ops!(Force);
 
 /// Rigid-body inertia: mass, centre of mass `com` and rotational inertia
 /// `inertia_com` about the centre of mass, all in the body's frame.
