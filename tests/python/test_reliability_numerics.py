@@ -29,7 +29,6 @@ def _far(pair, q, distance):
     return qf
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14: precision lost as a floating base moves away from the origin (Solo12 ABA 1e-5 at 10 km)")
 def test_solo12_forward_dynamics_at_10_km():
     pair = PinPair(erd_urdf("solo12"), floating_base=True)
     pin, r = pair.pin, pair.robot
@@ -38,7 +37,7 @@ def test_solo12_forward_dynamics_at_10_km():
     v, tau = rng.standard_normal(r.nv), rng.standard_normal(r.nv)
     near = r.forward_dynamics(q, v, tau)
     worst_pin = worst_shift = 0.0
-    for d in (1e3, 1e4):
+    for d in (1e3, 1e4, 1e6):
         qf = _far(pair, q, d)
         a = r.forward_dynamics(qf, v, tau)
         ap = pair.v_from_pin(pin.aba(pair.model, pair.data, pair.q_to_pin(qf), pair.v_to_pin(v), pair.v_to_pin(tau)))
@@ -47,7 +46,6 @@ def test_solo12_forward_dynamics_at_10_km():
     assert worst_pin < 1e-11 and worst_shift < 1e-11
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14: precision lost far from the origin (UR5 mass matrix on a floating base 2e-3 at 1e6 m)")
 def test_ur5_floating_mass_matrix_at_1e6_m():
     pair = PinPair(erd_urdf("ur5"), floating_base=True)
     pin, r = pair.pin, pair.robot
@@ -60,6 +58,61 @@ def test_ur5_floating_mass_matrix_at_1e6_m():
     e_pin, e_shift = rel(M, pair.mat_from_pin(Mp)), rel(M, near)
     print(f"UR5 floating-base A at 1e6 m: relative to Pinocchio {e_pin:.1e}, to the origin {e_shift:.1e}")
     assert e_pin < 1e-10 and e_shift < 1e-10
+
+
+def test_solo12_dynamics_and_world_jacobians_at_1e6_m():
+    """Everything computed with world-frame spatial quantities, at 1e6 m: the
+    same as at the origin (uniform gravity: a translation of the base changes
+    none of them) and as Pinocchio. RNEA, b, g are compared with Pinocchio at
+    1e6 m; the world Jacobians (a foot's J and J̇q̇, the centre-of-mass Jacobian,
+    the centroidal momentum matrix) with Pinocchio at the origin, because
+    Pinocchio's own world-frame Jacobians lose ~1e-10 at 1e6 m (printed)."""
+    pair = PinPair(erd_urdf("solo12"), floating_base=True)
+    pin, r = pair.pin, pair.robot
+    rng = np.random.default_rng(7)
+    q = r.random_configuration(seed=7)
+    v, a = rng.standard_normal(r.nv), rng.standard_normal(r.nv)
+    foot = "FL_FOOT"
+    fid = pair.model.getFrameId(foot)
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+    def ours(qq):
+        return {
+            "rnea": r.inverse_dynamics(qq, v, a),
+            "b": r.coriolis_centrifugal(qq, v),
+            "g": r.gravity(qq),
+            "J": r.jacobian(qq, foot),
+            "Jdot v": r.jacobian_dot_times_v(qq, v, foot),
+            "J_com": r.com_jacobian(qq),
+            "A_G": r.centroidal_momentum_matrix(qq),
+        }
+
+    def pinocchio(qq):
+        qp, vp, ap = pair.q_to_pin(qq), pair.v_to_pin(v), pair.v_to_pin(a)
+        m, d = pair.model, pair.data
+        out = {"rnea": pair.v_from_pin(pin.rnea(m, d, qp, vp, ap))}
+        out["g"] = pair.v_from_pin(pin.computeGeneralizedGravity(m, d, qp))
+        out["b"] = pair.v_from_pin(pin.nonLinearEffects(m, d, qp, vp)) - out["g"]
+        pin.computeJointJacobians(m, d, qp)
+        pin.framesForwardKinematics(m, d, qp)
+        out["J"] = pair.v_from_pin(pin.getFrameJacobian(m, d, fid, lwa))
+        pin.forwardKinematics(m, d, qp, vp, 0 * vp)
+        out["Jdot v"] = pin.getFrameClassicalAcceleration(m, d, fid, lwa).vector
+        out["J_com"] = pair.v_from_pin(pin.jacobianCenterOfMass(m, d, qp))
+        out["A_G"] = pair.v_from_pin(pin.computeCentroidalMap(m, d, qp))
+        return out
+
+    near = ours(q)
+    qf = _far(pair, q, 1e6)
+    far, pin_near, pin_far = ours(qf), pinocchio(q), pinocchio(qf)
+    worst = {}
+    for k, x in far.items():
+        peer = pin_far[k] if k in ("rnea", "b", "g") else pin_near[k]
+        worst[k] = (rel(x, near[k]), rel(x, peer))
+        print(f"Solo12 {k:<7} at 1e6 m: relative to the origin {worst[k][0]:.1e}, to Pinocchio {worst[k][1]:.1e}"
+              f" (Pinocchio at 1e6 m vs at the origin: {rel(pin_far[k], pin_near[k]):.1e})")
+    bad = {k: w for k, w in worst.items() if not (w[0] < 1e-12 and w[1] < 1e-11)}
+    assert not bad, bad
 
 
 # --------------------------------------------------------------------------- quaternions

@@ -1,7 +1,9 @@
 //! Forward dynamics q̈ = ABA(q, q̇, Γ, f_ext) by the articulated-body algorithm
 //! (Featherstone 2008, RBDA §7.3, Table 7.1), in world coordinates.
 //!
-//! All spatial quantities are in world axes at the world origin, so the
+//! All spatial quantities are in world axes at the origin of B (body 0's origin, see
+//! [`crate::kinematics::KinematicsData::base`]: q̈ does not depend on where the robot
+//! stands, issue 14), so the
 //! articulated inertias and bias forces pass to the parent without a
 //! transform (as in Pinocchio's world-convention ABA). In these coordinates a
 //! motion subspace fixed in body i changes as `Ṡ_i = v_i × S_i`, which gives
@@ -115,17 +117,16 @@ pub fn aba(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64], v: &[f64
 #[inline(always)]
 fn velocities_and_bias(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64], v: &[f64], f_ext: Option<&[Force]>) {
     let (kin, dynamics) = data.parts_mut();
-    let crate::kinematics::KinematicsData { li_m_i, o_m_i, ov, .. } = kin;
     let DynamicsData { s, c, ia, pa, .. } = dynamics;
     for (i, j) in model.joints.iter().enumerate() {
-        let o = body_pose(model, i, q, li_m_i, o_m_i);
+        let o = body_pose(model, i, q, kin); // in B: q̈ does not depend on where the robot stands
         j.world_columns(&o, s);
         // S_i q̇_i from the columns just written (cheaper than from the joint again)
         let mut vj = Motion::zero();
         for d in j.idx_v..j.idx_v + j.nv {
             vj += s[d].scale(v[d]);
         }
-        let vi = body_velocity(model, i, vj, ov);
+        let vi = body_velocity(model, i, vj, &mut kin.ov);
         c[i] = vi.cross(&vj);
         let inertia = world_inertia(&model.inertias[i], &o);
         ia[i] = inertia.matrix();

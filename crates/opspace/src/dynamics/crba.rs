@@ -1,7 +1,9 @@
 //! The joint-space inertia matrix A(q) by the composite rigid body algorithm
 //! (Featherstone 2008, RBDA §6.2, Table 6.2), in world coordinates.
 //!
-//! With every quantity in world axes at the world origin, composite inertias
+//! With every quantity in world axes at the origin of B (body 0's origin, see
+//! [`crate::kinematics::KinematicsData::base`]: A does not depend on where the robot
+//! stands, issue 14), composite inertias
 //! are plain sums and the force `F = I^c_i S_c` needs no transform on its way
 //! up the tree:
 //!
@@ -43,11 +45,10 @@ pub fn crba(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> Resu
 /// algorithm writes, so A is not cleared per call.
 pub(crate) fn crba_at_poses(model: &Model, data: &mut impl DynamicsWorkspace) {
     let (kin, dynamics) = data.parts_mut();
-    let o_m_i = &kin.o_m_i;
     let DynamicsData { s, ic, mass_matrix, factorized, .. } = dynamics;
     let dof_parent = &model.dof_parent;
     for (i, j) in model.joints.iter().enumerate() {
-        let o = o_m_i[i];
+        let o = kin.b_m_i(i); // in B: A does not depend on where the robot stands
         ic[i] = world_inertia(&model.inertias[i], &o);
         j.world_columns(&o, s);
     }

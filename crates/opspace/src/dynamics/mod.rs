@@ -196,9 +196,9 @@ pub struct DynamicsData {
     pub a: Vec<Motion>,
     /// RNEA: forces transmitted across each joint, body axes.
     pub f: Vec<Force>,
-    /// CRBA / ABA: motion subspace columns (one per dof), world axes at the world origin.
+    /// CRBA / ABA: motion subspace columns (one per dof), world axes at the origin of B.
     pub s: Vec<Motion>,
-    /// CRBA: composite inertia of the subtree of each body, world axes at the world origin.
+    /// CRBA: composite inertia of the subtree of each body, world axes at the origin of B.
     pub ic: Vec<OriginInertia>,
     /// ABA: velocity-product accelerations `c_i = v_i × S_i q̇_i`, world.
     pub c: Vec<Motion>,
@@ -213,7 +213,7 @@ pub struct DynamicsData {
     /// ABA: `u = τ − Sᵀ p^A`, one per dof.
     pub u: Vec<f64>,
     /// ABA: body accelerations `a_i` (q̈ included, with the fictitious `−g`), world axes
-    /// at the world origin. (Not `KinematicsData::oa`, the bias acceleration at q̈ = 0 without
+    /// at the origin of B. (Not `KinematicsData::oa`, the bias acceleration at q̈ = 0 without
     /// gravity, written by forward kinematics with velocity.)
     pub a_world: Vec<Motion>,
     /// Output of [`rnea`]: Γ.
@@ -301,9 +301,12 @@ pub fn body_force_from_world(model: &Model, data: &impl AsRef<KinematicsData>, b
     check_finite("point", point.as_slice())?;
     check_finite("force", force.as_slice())?;
     check_finite("moment", moment.as_slice())?;
-    // world wrench at the world origin
-    let w = Force { ang: moment + point.cross(force), lin: *force };
-    Ok(data.as_ref().o_m_i[body].inv_act_force(&w))
+    // the wrench at the body origin, world axes (the lever arm from the body origin,
+    // not from the world origin: no round-off from the distance to the world origin),
+    // then in body axes
+    let o = &data.as_ref().o_m_i[body];
+    let n = moment + (point - o.trans).cross(force);
+    Ok(Force { ang: o.rot.tr_mul(&n), lin: o.rot.tr_mul(force) })
 }
 
 /// Checks an optional external-force array: one finite [`Force`] per body.

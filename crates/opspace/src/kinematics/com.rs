@@ -4,7 +4,9 @@
 //! One backward pass over the tree accumulates the **composite** (subtree) inertias in
 //! world axes, `I^C_i = I_i + Σ_{children j} I^C_j` (as the CRBA does in body axes), with
 //! I_i the world inertia of body i (mass m_i at world point c_i). Then, with M the total
-//! mass and, for each dof, its world spatial column S = (ω, v_O) at the world origin:
+//! mass and, for each dof, its world spatial column S = (ω, v_O) at a point O (the origin
+//! of B, [`KinematicsData::base`], so that the round-off does not grow with the distance
+//! from the world origin; c below is then taken from O too):
 //!
 //! ```text
 //! c          = Σ m_i c_i / M = I^C_root.com
@@ -29,15 +31,19 @@ use nalgebra::{Dyn, Matrix, StorageMut};
 /// Workspace of the centre-of-mass functions (in [`KinematicsData`]).
 #[derive(Clone, Debug)]
 pub struct ComData {
-    /// Composite (subtree) inertia of each body, world axes; written by [`center_of_mass`].
+    /// Composite (subtree) inertia of each body, world axes, centre of mass from the origin
+    /// of B; written by [`center_of_mass`].
     pub composite: Vec<Inertia>,
     /// Centre of mass of the whole robot (world); written by [`center_of_mass`].
     pub com: Vec3,
+    /// The same point from the origin of B (`com − base`, without the round-off of forming it
+    /// from world coordinates); written by [`center_of_mass`].
+    pub com_b: Vec3,
 }
 
 impl ComData {
     pub fn new(model: &Model) -> Self {
-        ComData { composite: vec![Inertia::zero(); model.nbodies()], com: Vec3::zeros() }
+        ComData { composite: vec![Inertia::zero(); model.nbodies()], com: Vec3::zeros(), com_b: Vec3::zeros() }
     }
 }
 
@@ -47,7 +53,7 @@ pub fn center_of_mass(model: &Model, data: &mut impl AsMut<KinematicsData>) -> R
     let data = data.as_mut();
     let nb = model.nbodies();
     for i in 0..nb {
-        data.com.composite[i] = model.inertias[i].transformed(&data.o_m_i[i]);
+        data.com.composite[i] = model.inertias[i].transformed(&data.b_m_i(i));
     }
     // children after parents (parent[i] < i): one backward sweep
     let mut total = Inertia::zero();
@@ -61,8 +67,9 @@ pub fn center_of_mass(model: &Model, data: &mut impl AsMut<KinematicsData>) -> R
     if !(total.mass > 0.0) {
         return Err(Error::invalid("centre of mass", "the model has no mass"));
     }
-    data.com.com = total.com;
-    Ok(total.com)
+    data.com.com_b = total.com;
+    data.com.com = total.com + data.base;
+    Ok(data.com.com)
 }
 
 fn check_rows<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, rows: usize, out: &Matrix<f64, Dyn, Dyn, S>, what: &str) -> Result<()> {
@@ -80,7 +87,7 @@ pub fn com_jacobian<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &impl AsR
     for i in 0..model.nbodies() {
         let ic = &data.com.composite[i];
         let (m, mc) = (ic.mass, ic.com * ic.mass);
-        model.joints[i].for_each_world_column(&data.o_m_i[i], |k, s: Motion| {
+        model.joints[i].for_each_world_column(&data.b_m_i(i), |k, s: Motion| {
             let col = (s.lin * m + s.ang.cross(&mc)) / m_tot;
             for r in 0..3 {
                 out[(r, k)] = col[r];
@@ -100,7 +107,7 @@ pub fn com_jacobian_dot_times_v(model: &Model, data: &impl AsRef<KinematicsData>
         if m == 0.0 {
             continue;
         }
-        let c = data.o_m_i[i].act_point(&model.inertias[i].com);
+        let c = data.b_m_i(i).act_point(&model.inertias[i].com);
         let (v, a) = (&data.ov[i], &data.oa[i]);
         acc += (a.point_velocity(&c) + v.ang.cross(&v.point_velocity(&c))) * m;
     }
@@ -111,10 +118,10 @@ pub fn com_jacobian_dot_times_v(model: &Model, data: &impl AsRef<KinematicsData>
 /// [`super::forward_kinematics_with_velocity`] and [`center_of_mass`].
 pub fn centroidal_momentum(model: &Model, data: &impl AsRef<KinematicsData>) -> (Vec3, Vec3) {
     let data = data.as_ref();
-    let c = data.com.com;
+    let c = data.com.com_b;
     let (mut lin, mut ang) = (Vec3::zeros(), Vec3::zeros());
     for i in 0..model.nbodies() {
-        let iw = model.inertias[i].transformed(&data.o_m_i[i]);
+        let iw = model.inertias[i].transformed(&data.b_m_i(i));
         let v = &data.ov[i];
         let cd = v.point_velocity(&iw.com);
         lin += cd * iw.mass;
@@ -128,11 +135,11 @@ pub fn centroidal_momentum(model: &Model, data: &impl AsRef<KinematicsData>) -> 
 pub fn centroidal_momentum_matrix<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &impl AsRef<KinematicsData>, out: &mut Matrix<f64, Dyn, Dyn, S>) -> Result<()> {
     let data = data.as_ref();
     check_rows(model, 6, out, "centroidal momentum matrix output")?;
-    let c = data.com.com;
+    let c = data.com.com_b;
     for i in 0..model.nbodies() {
         let ic = data.com.composite[i];
-        model.joints[i].for_each_world_column(&data.o_m_i[i], |k, s: Motion| {
-            let h = ic.apply(&s); // momentum at the world origin: (moment about O, linear)
+        model.joints[i].for_each_world_column(&data.b_m_i(i), |k, s: Motion| {
+            let h = ic.apply(&s); // momentum at the origin O of B: (moment about O, linear)
             let k_g = h.ang - c.cross(&h.lin);
             for r in 0..3 {
                 out[(r, k)] = h.lin[r];

@@ -6,26 +6,33 @@ use crate::error::Result;
 use crate::model::Model;
 use crate::spatial::{Motion, Transform};
 
-/// One body of the forward pass: `liMi = X_tree · X_J(q_i)`, `oMi = oM_λ(i) · liMi`,
-/// written into `li_m_i[i]` and `o_m_i[i]` (the parent's `o_m_i` must be current);
-/// returns `oMi`. The FK loop of [`forward_kinematics`], [`forward_kinematics_support`],
-/// CRBA and ABA.
+/// One body of the forward pass: `liMi = X_tree · X_J(q_i)` and the pose in B (world
+/// axes, origin at body 0's origin), `bMi = bM_λ(i) · liMi`, from which the world pose
+/// `oMi = (R_i, b_p_i + base)` (the parent's entries must be current; body 0 sets
+/// `base`). Writes `li_m_i[i]`, `b_p_i[i]`, `o_m_i[i]`; returns `bMi`, the pose that the
+/// world-axes algorithms (CRBA, ABA, Jacobians) use, so that their results do not
+/// depend on where the robot stands. The FK loop of [`forward_kinematics`],
+/// [`forward_kinematics_support`], CRBA and ABA.
 #[inline(always)]
-pub(crate) fn body_pose(model: &Model, i: usize, q: &[f64], li_m_i: &mut [Transform], o_m_i: &mut [Transform]) -> Transform {
-    let (li, o) = match model.parent[i] {
-        Some(p) => model.joints[i].transform_after(&o_m_i[p], q),
+pub(crate) fn body_pose(model: &Model, i: usize, q: &[f64], kin: &mut KinematicsData) -> Transform {
+    let (li, b) = match model.parent[i] {
+        Some(p) => model.joints[i].transform_after(&kin.b_m_i(p), q),
         None => {
             let li = model.joints[i].transform(q);
-            (li, li)
+            if i == 0 {
+                kin.base = li.trans;
+            }
+            (li, Transform { rot: li.rot, trans: li.trans - kin.base })
         }
     };
-    li_m_i[i] = li;
-    o_m_i[i] = o;
-    o
+    kin.li_m_i[i] = li;
+    kin.b_p_i[i] = b.trans;
+    kin.o_m_i[i] = Transform { rot: b.rot, trans: b.trans + kin.base };
+    b
 }
 
 /// One body of the velocity recursion, given the joint's velocity `vj = S_i q̇_i` (world
-/// axes, at the world origin): `V_i = V_λ + vj`, written into `ov[i]` and returned. Used
+/// axes, at the origin of B): `V_i = V_λ + vj`, written into `ov[i]` and returned. Used
 /// by [`forward_kinematics_with_velocity`] and ABA.
 #[inline(always)]
 pub(crate) fn body_velocity(model: &Model, i: usize, vj: Motion, ov: &mut [Motion]) -> Motion {
@@ -39,12 +46,12 @@ pub(crate) fn body_velocity(model: &Model, i: usize, vj: Motion, ov: &mut [Motio
 
 /// Forward kinematics of every body.
 ///
-/// Reads `q` (nq, finite). Writes `data.li_m_i` and `data.o_m_i`.
+/// Reads `q` (nq, finite). Writes `data.li_m_i`, `data.o_m_i`, `data.base` and `data.b_p_i`.
 pub fn forward_kinematics(model: &Model, data: &mut impl AsMut<KinematicsData>, q: &[f64]) -> Result<()> {
     model.check_q(q)?;
     let data = data.as_mut();
     for i in 0..model.nbodies() {
-        body_pose(model, i, q, &mut data.li_m_i, &mut data.o_m_i);
+        body_pose(model, i, q, data);
     }
     Ok(())
 }
@@ -54,7 +61,8 @@ pub fn forward_kinematics(model: &Model, data: &mut impl AsMut<KinematicsData>, 
 /// read. On a tree it is much cheaper than [`forward_kinematics`] (Talos's hand: 9 of 34
 /// bodies); on a chain it is the same work.
 ///
-/// Reads `q` (nq, finite). Writes `data.li_m_i` and `data.o_m_i` of those bodies; the
+/// Reads `q` (nq, finite). Writes `data.li_m_i`, `data.o_m_i`, `data.b_p_i` of those
+/// bodies (and of body 0, which places B: `data.base`); the
 /// entries of the other bodies are left as they were (stale), so run
 /// [`forward_kinematics`] before anything that reads them.
 pub fn forward_kinematics_support(model: &Model, data: &mut impl AsMut<KinematicsData>, q: &[f64], frame: usize) -> Result<()> {
@@ -75,8 +83,11 @@ pub fn forward_kinematics_support(model: &Model, data: &mut impl AsMut<Kinematic
         b = model.parent[i];
     }
     let data = data.as_mut();
+    if (n == 0 || path[n - 1] != 0) && model.nbodies() > 0 {
+        body_pose(model, 0, q, data); // B's origin: body 0 is in another tree (or none)
+    }
     for &i in path[..n].iter().rev() {
-        body_pose(model, i, q, &mut data.li_m_i, &mut data.o_m_i);
+        body_pose(model, i, q, data);
     }
     Ok(())
 }
@@ -84,14 +95,14 @@ pub fn forward_kinematics_support(model: &Model, data: &mut impl AsMut<Kinematic
 /// Forward kinematics with velocities and the bias accelerations (q̈ = 0).
 ///
 /// Reads `q` (nq), `v` (nv). Writes what [`forward_kinematics`] writes and
-/// `data.ov`, `data.oa` (world axes, at the world origin):
+/// `data.ov`, `data.oa` (world axes, at the origin of B, `data.base`):
 /// `V_i = V_λ + S_i q̇_i`, `A_i = A_λ + V_i × S_i q̇_i`.
 pub fn forward_kinematics_with_velocity(model: &Model, data: &mut impl AsMut<KinematicsData>, q: &[f64], v: &[f64]) -> Result<()> {
     forward_kinematics(model, data, q)?;
     model.check_v("v", v)?;
     let data = data.as_mut();
     for (i, j) in model.joints.iter().enumerate() {
-        let vj = j.motion_world(&data.o_m_i[i], v);
+        let vj = j.motion_world(&data.b_m_i(i), v);
         let vi = body_velocity(model, i, vj, &mut data.ov);
         let ap = model.parent[i].map_or(Motion::zero(), |p| data.oa[p]);
         data.oa[i] = ap + vi.cross(&vj);
@@ -108,6 +119,19 @@ pub fn frame_pose(model: &Model, data: &impl AsRef<KinematicsData>, frame: usize
     Ok(match f.body {
         Some(b) => data.o_m_i[b].compose(&f.placement),
         None => f.placement,
+    })
+}
+
+/// Pose of one frame in B (world axes, origin at `data.base`); needs FK. The world-axes
+/// functions (Jacobians, velocities) work with it, so that their round-off does not grow
+/// with the distance from the world origin.
+#[inline]
+pub(crate) fn frame_pose_b(model: &Model, data: &KinematicsData, frame: usize) -> Result<Transform> {
+    model.check_frame(frame)?;
+    let f = &model.frames[frame];
+    Ok(match f.body {
+        Some(b) => data.b_m_i(b).compose(&f.placement),
+        None => Transform { rot: f.placement.rot, trans: f.placement.trans - data.base },
     })
 }
 

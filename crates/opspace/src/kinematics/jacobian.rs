@@ -36,21 +36,22 @@ fn check_out<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, out: &Matrix<f64, Dyn,
     Ok(())
 }
 
-/// World pose of the frame and world position of the point `point` (frame coordinates).
+/// Pose of the frame and position of the point `point` (frame coordinates) in B (world
+/// axes, origin at `data.base`, where the body poses `b_m_i`, `ov` and `oa` are).
 #[inline]
 fn frame_and_point(model: &Model, data: &KinematicsData, frame: usize, point: &Vec3) -> Result<(Transform, Vec3)> {
-    let x = super::fk::frame_pose(model, data, frame)?;
+    let x = super::fk::frame_pose_b(model, data, frame)?;
     let p = x.act_point(point);
     Ok((x, p))
 }
 
-/// Calls `f(body, column, S)` with each world spatial column S (at the world origin)
+/// Calls `f(body, column, S)` with each world spatial column S (at the origin of B)
 /// of each joint that supports `body`.
 #[inline]
 fn for_each_support_column(model: &Model, data: &KinematicsData, body: Option<usize>, mut f: impl FnMut(usize, usize, Motion)) {
     let mut b = body;
     while let Some(i) = b {
-        model.joints[i].for_each_world_column(&data.o_m_i[i], |c, s| f(i, c, s));
+        model.joints[i].for_each_world_column(&data.b_m_i(i), |c, s| f(i, c, s));
         b = model.parent[i];
     }
 }
@@ -90,7 +91,7 @@ pub fn frame_jacobian<S: StorageMut<f64, Dyn, Dyn>>(
     let mut b = model.frames[frame].body;
     while let Some(i) = b {
         let j = &model.joints[i];
-        let xi = &data.o_m_i[i];
+        let xi = &data.b_m_i(i);
         for c in j.idx_v + j.nv..hi {
             write_col(out, c, &zero, &zero);
         }

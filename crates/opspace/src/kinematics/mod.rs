@@ -13,7 +13,7 @@ pub(crate) use fk::{body_pose, body_velocity};
 pub use jacobian::{frame_jacobian, frame_jacobian_dot, frame_jacobian_dot_times_v, frame_velocity, Expressed};
 
 use crate::model::Model;
-use crate::spatial::{Motion, Transform};
+use crate::spatial::{Motion, Transform, Vec3};
 
 /// Workspace of the kinematics functions: the body and frame poses, body velocities and
 /// bias accelerations, and the centre-of-mass quantities. Each quantity is stored once;
@@ -28,11 +28,20 @@ pub struct KinematicsData {
     pub li_m_i: Vec<Transform>,
     /// Pose of each body in the world; written by FK.
     pub o_m_i: Vec<Transform>,
+    /// World position of the origin of frame B, the frame of the world-axes spatial
+    /// algebra: world axes, origin at body 0's origin (a floating base's position; a fixed
+    /// base's root placement). Written by FK.
+    pub base: Vec3,
+    /// Position of each body's origin in B (`o_m_i[i].trans − base`), computed along the
+    /// tree from B without forming world coordinates, so that it keeps full precision
+    /// however far the robot stands from the world origin (issue 14). The pose of body i
+    /// in B is [`KinematicsData::b_m_i`]. Written by FK.
+    pub b_p_i: Vec<Vec3>,
     /// Pose of each frame in the world; written by [`update_frames`].
     pub o_m_f: Vec<Transform>,
-    /// Spatial velocity of each body, world axes, at the world origin; written by FK with velocity.
+    /// Spatial velocity of each body, world axes, at the origin of B; written by FK with velocity.
     pub ov: Vec<Motion>,
-    /// Spatial acceleration of each body at q̈ = 0 (the bias), world axes at the world origin;
+    /// Spatial acceleration of each body at q̈ = 0 (the bias), world axes at the origin of B;
     /// written by FK with velocity.
     pub oa: Vec<Motion>,
     /// Composite inertias and centre of mass; written by [`center_of_mass`].
@@ -45,11 +54,21 @@ impl KinematicsData {
         KinematicsData {
             li_m_i: vec![Transform::identity(); nb],
             o_m_i: vec![Transform::identity(); nb],
+            base: Vec3::zeros(),
+            b_p_i: vec![Vec3::zeros(); nb],
             o_m_f: vec![Transform::identity(); model.frames.len()],
             ov: vec![Motion::zero(); nb],
             oa: vec![Motion::zero(); nb],
             com: ComData::new(model),
         }
+    }
+}
+
+impl KinematicsData {
+    /// Pose of body i in B: world axes, origin at `base` (`o_m_i[i]` translated by −`base`).
+    #[inline(always)]
+    pub fn b_m_i(&self, i: usize) -> Transform {
+        Transform { rot: self.o_m_i[i].rot, trans: self.b_p_i[i] }
     }
 }
 

@@ -219,7 +219,8 @@ impl Simulator {
             };
             let x = kinematics::frame_pose(&self.model, &self.data, cp.frame)?;
             let p = x.act_point(&cp.point);
-            let pdot = self.data.kinematics.ov[body].point_velocity(&p);
+            let vel = kinematics::frame_velocity(&self.model, &self.data, cp.frame, &cp.point, kinematics::Expressed::World)?;
+            let pdot = Vec3::new(vel[0], vel[1], vel[2]);
             let f = plane.force(&p, &pdot);
             self.contact_forces[c] = f;
             if f != Vec3::zeros() {
