@@ -302,7 +302,7 @@ impl Bench<'_> {
         match op {
             0 => {  // fk
                 kinematics::forward_kinematics(m, d, q).unwrap();
-                black_box(&d.kinematics.o_m_i);
+                black_box(&d.kinematics.b_m_i);
             }
             1 => {  // fk_jac
                 kinematics::forward_kinematics_support(m, d, q, fid).unwrap();

@@ -287,7 +287,7 @@ fn external_forces_enter_as_minus_jacobian_transpose() {
                 let fid = model.frame_id(&model.body_names[b]).unwrap();
                 let origin = model.frames[fid].placement.inv_act_point(&Vec3::zeros());
                 kinematics::frame_jacobian(model, &data, fid, &origin, Expressed::World, &mut j).unwrap();
-                let r = data.kinematics.o_m_i[b].rot;
+                let r = data.kinematics.o_m_i(b).rot;
                 let w = nalgebra::Vector6::from_iterator((r * f.lin).iter().chain((r * f.ang).iter()).copied());
                 expect -= j.transpose() * w;
             }
@@ -297,7 +297,7 @@ fn external_forces_enter_as_minus_jacobian_transpose() {
             let b = model.nbodies() - 1;
             let fid = model.frame_id(&model.body_names[b]).unwrap();
             let p_local = Vec3::new(0.1, -0.2, 0.3);
-            let p_world = data.kinematics.o_m_i[b].act_point(&p_local);
+            let p_world = data.kinematics.o_m_i(b).act_point(&p_local);
             let force = Vec3::new(1.0, -2.0, 0.5);
             let mut fe = vec![Force::zero(); model.nbodies()];
             fe[b] = dynamics::body_force_from_world(model, &data, b, &p_world, &force, &Vec3::zeros()).unwrap();
@@ -318,11 +318,11 @@ fn crba_and_aba_leave_forward_kinematics_consistent() {
     let q = model.random_configuration(3);
     kinematics::forward_kinematics(&model, &mut reference, &q).unwrap();
     dynamics::crba(&model, &mut data, &q).unwrap();
-    assert_eq!(data.kinematics.o_m_i, reference.kinematics.o_m_i);
+    assert_eq!((data.kinematics.b_m_i.clone(), data.kinematics.base), (reference.kinematics.b_m_i.clone(), reference.kinematics.base));
     assert_eq!(data.kinematics.li_m_i, reference.kinematics.li_m_i);
     let mut data = Data::new(&model);
     dynamics::aba(&model, &mut data, &q, &vec![0.1; 7], &vec![0.0; 7], None).unwrap();
-    assert_eq!(data.kinematics.o_m_i, reference.kinematics.o_m_i);
+    assert_eq!((data.kinematics.b_m_i.clone(), data.kinematics.base), (reference.kinematics.b_m_i.clone(), reference.kinematics.base));
 }
 
 #[test]

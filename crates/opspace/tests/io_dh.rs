@@ -113,7 +113,7 @@ fn dh_loader_fk_equals_the_product_of_dh_matrices() {
             let (mut mass1, mut h1) = (0.0, Vec3::zeros());
             for (b, inr) in m.inertias.iter().enumerate() {
                 mass1 += inr.mass;
-                h1 += d.kinematics.o_m_i[b].act_point(&inr.com) * inr.mass;
+                h1 += d.kinematics.o_m_i(b).act_point(&inr.com) * inr.mass;
             }
             assert!((mass - mass1).abs() < 1e-12 && (h - h1).norm() < 1e-12, "seed {seed} {conv:?}: merged inertias");
         }

@@ -138,7 +138,7 @@ fn random_trees_fk_matches_an_independent_recursion_and_inertias_merge() {
             }
             let (mut m1, mut h1, mut i1) = (0.0, Vec3::zeros(), Mat3::zeros());
             for (bi, inertia) in m.inertias.iter().enumerate() {
-                let w = inertia.transformed(&d.kinematics.o_m_i[bi]);
+                let w = inertia.transformed(&d.kinematics.o_m_i(bi));
                 m1 += w.mass;
                 h1 += w.com * w.mass;
                 i1 += w.inertia_origin();

@@ -53,7 +53,7 @@ fn com_jacobian_and_bias_match_independent_sums_and_finite_differences() {
         let c = com_of(&m, &mut d, &q);
         let mut sum = Vec3::zeros();
         for (i, inr) in m.inertias.iter().enumerate() {
-            sum += d.kinematics.o_m_i[i].act_point(&inr.com) * inr.mass;
+            sum += d.kinematics.o_m_i(i).act_point(&inr.com) * inr.mass;
         }
         close(c.as_slice(), (sum / m.total_mass).as_slice(), 1e-12, &format!("seed {seed}: com"));
         // J_c v against (c(q ⊕ εv) − c(q ⊖ εv)) / 2ε

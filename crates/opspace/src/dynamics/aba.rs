@@ -82,7 +82,7 @@ macro_rules! with_dofs {
 /// body, body axes at the body origin, as for [`super::rnea`]). Writes
 /// `data.dynamics.ddq` (q̈), the ABA workspace of `data.dynamics` (`s`, `c`, `ia`,
 /// `pa`, `u_col`, `d_inv`, `u`, `a_world`), and — its first pass is forward kinematics
-/// with velocity — `data.li_m_i`, `data.o_m_i` and `data.ov` as
+/// with velocity — `data.li_m_i`, `data.b_m_i` and `data.ov` as
 /// [`crate::kinematics::forward_kinematics_with_velocity`] does (not the bias
 /// accelerations `data.oa`, which ABA does not need: run that function before a J̇q̇).
 /// Needs nothing to have run.

@@ -26,7 +26,7 @@ use crate::model::Model;
 /// Reads `q` (nq). Writes `data.dynamics.mass_matrix` (nv × nv), the world
 /// motion subspace columns `data.dynamics.s` and the composite inertias
 /// `data.dynamics.ic` (world), and — as its first pass is forward kinematics —
-/// `data.li_m_i` and `data.o_m_i` exactly as
+/// `data.li_m_i` and `data.b_m_i` exactly as
 /// [`crate::kinematics::forward_kinematics`] does. Clears
 /// `data.dynamics.factorized`. Needs nothing to have run.
 pub fn crba(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> Result<()> {
@@ -37,8 +37,8 @@ pub fn crba(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> Resu
     Ok(())
 }
 
-/// CRBA from the body poses `data.o_m_i` of a forward-kinematics pass at the same q
-/// (what [`crba`] runs first): writes what [`crba`] writes except `li_m_i`/`o_m_i`.
+/// CRBA from the body poses `data.b_m_i` of a forward-kinematics pass at the same q
+/// (what [`crba`] runs first): writes what [`crba`] writes except `li_m_i`/`b_m_i`.
 ///
 /// A is written on its branch-induced pattern only (the diagonal and the dof-parent chains,
 /// both triangles); the entries outside it are the zeros of `DynamicsData::new`, which no
@@ -48,7 +48,7 @@ pub(crate) fn crba_at_poses(model: &Model, data: &mut impl DynamicsWorkspace) {
     let DynamicsData { s, ic, mass_matrix, factorized, .. } = dynamics;
     let dof_parent = &model.dof_parent;
     for (i, j) in model.joints.iter().enumerate() {
-        let o = kin.b_m_i(i); // in B: A does not depend on where the robot stands
+        let o = kin.b_m_i[i]; // in B: A does not depend on where the robot stands
         ic[i] = world_inertia(&model.inertias[i], &o);
         j.world_columns(&o, s);
     }

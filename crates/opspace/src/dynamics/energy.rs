@@ -36,14 +36,14 @@ pub fn kinetic_energy(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64
 /// Potential energy of gravity `V = −Σ_i m_i gᵀ c_i` (c_i the world centre of
 /// mass of body i; V = 0 with every centre of mass at the world origin).
 ///
-/// Reads `q`; runs forward kinematics (writes `data.li_m_i`, `data.o_m_i`).
+/// Reads `q`; runs forward kinematics (writes `data.li_m_i`, `data.b_m_i`).
 pub fn potential_energy(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> Result<f64> {
     model.check_q(q)?;
     super::check_data(model, data)?;
     forward_kinematics(model, data, q)?;
     let mut v = 0.0;
     for (i, inertia) in model.inertias.iter().enumerate() {
-        let c = data.parts().0.o_m_i[i].act_point(&inertia.com);
+        let c = data.parts().0.o_m_i(i).act_point(&inertia.com);
         v -= inertia.mass * model.gravity.dot(&c);
     }
     Ok(v)

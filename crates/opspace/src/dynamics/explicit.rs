@@ -36,7 +36,7 @@ pub fn com_jacobian<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &impl AsR
 
 /// `A(q) = Σ (m_i J_viᵀ J_vi + J_ωiᵀ I_i J_ωi) + diag(armature)`.
 ///
-/// Reads `q`; runs forward kinematics (writes `data.li_m_i`, `data.o_m_i`).
+/// Reads `q`; runs forward kinematics (writes `data.li_m_i`, `data.b_m_i`).
 pub fn mass_matrix_explicit(model: &Model, data: &mut impl AsMut<KinematicsData>, q: &[f64]) -> Result<DMatrix<f64>> {
     forward_kinematics(model, data, q)?;
     let data = data.as_mut();
@@ -46,7 +46,7 @@ pub fn mass_matrix_explicit(model: &Model, data: &mut impl AsMut<KinematicsData>
     for b in 0..model.nbodies() {
         com_jacobian(model, &*data, b, &mut j)?;
         let inertia = &model.inertias[b];
-        let r = data.o_m_i[b].rot;
+        let r = data.b_m_i[b].rot;
         let i_world = r * inertia.inertia_com * r.transpose();
         let jv = j.rows(0, 3);
         let jw = j.rows(3, 3);
@@ -60,7 +60,7 @@ pub fn mass_matrix_explicit(model: &Model, data: &mut impl AsMut<KinematicsData>
 
 /// `g(q) = −Σ J_viᵀ m_i g`.
 ///
-/// Reads `q`; runs forward kinematics (writes `data.li_m_i`, `data.o_m_i`).
+/// Reads `q`; runs forward kinematics (writes `data.li_m_i`, `data.b_m_i`).
 pub fn gravity_explicit(model: &Model, data: &mut impl AsMut<KinematicsData>, q: &[f64]) -> Result<DVector<f64>> {
     forward_kinematics(model, data, q)?;
     let data = data.as_mut();

@@ -18,7 +18,7 @@
 //!   (`q ⊕ ε e_k`, see [`crate::Model::integrate`]); see [`christoffel`](mod@christoffel).
 //! - External forces are given per body (one [`Force`] per moving body, index
 //!   = body index), **in body axes at the body frame's origin** (the frame of
-//!   the joint that carries the body, as `data.o_m_i[i]` places it), and are
+//!   the joint that carries the body, as `data.o_m_i(i)` places it), and are
 //!   forces applied *to* the body by the environment (so they enter the
 //!   equations as `Γ = A q̈ + b + g − Σ J_iᵀ f_i`). This is Pinocchio's `fext`
 //!   convention. [`body_force_from_world`] converts a world wrench.
@@ -165,7 +165,7 @@ pub(crate) fn check_data(model: &Model, data: &impl DynamicsWorkspace) -> Result
     let (data, dd) = data.parts();
     let nb = model.nbodies();
     // Data::new sizes every field from the model; these tell a Data built for another model.
-    let ok = data.o_m_i.len() == nb && data.li_m_i.len() == nb && dd.f.len() == nb && dd.mass_matrix.nrows() == model.nv;
+    let ok = data.b_m_i.len() == nb && data.li_m_i.len() == nb && dd.f.len() == nb && dd.mass_matrix.nrows() == model.nv;
     if ok {
         Ok(())
     } else {
@@ -292,7 +292,7 @@ impl Default for DynamicsData {
 /// world point `point` plus a pure moment `moment` — into the body-axes,
 /// body-origin [`Force`] the dynamics functions take for body `body`.
 ///
-/// Needs the world pose of the body, `data.o_m_i[body]`
+/// Needs the world pose of the body, `data.o_m_i(body)`
 /// ([`crate::kinematics::forward_kinematics`], [`crba`] or [`aba`] write it).
 pub fn body_force_from_world(model: &Model, data: &impl AsRef<KinematicsData>, body: usize, point: &Vec3, force: &Vec3, moment: &Vec3) -> Result<Force> {
     if body >= model.nbodies() {
@@ -304,7 +304,7 @@ pub fn body_force_from_world(model: &Model, data: &impl AsRef<KinematicsData>, b
     // the wrench at the body origin, world axes (the lever arm from the body origin,
     // not from the world origin: no round-off from the distance to the world origin),
     // then in body axes
-    let o = &data.as_ref().o_m_i[body];
+    let o = data.as_ref().o_m_i(body);
     let n = moment + (point - o.trans).cross(force);
     Ok(Force { ang: o.rot.tr_mul(&n), lin: o.rot.tr_mul(force) })
 }

@@ -25,7 +25,7 @@ enum Out {
 /// body, body axes at the body origin, applied to the body; see the
 /// [module doc](super)). Writes `data.dynamics.tau` (Γ), the workspace
 /// fields `v`, `a`, `f` of `data.dynamics` and the body poses in their parents
-/// `data.li_m_i` (as forward kinematics does; `data.o_m_i` is not written). Needs
+/// `data.li_m_i` (as forward kinematics does; `data.b_m_i` is not written). Needs
 /// nothing to have run.
 pub fn rnea(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64], v: &[f64], a: &[f64], f_ext: Option<&[Force]>) -> Result<()> {
     model.check_q(q)?;

@@ -53,7 +53,7 @@ pub fn center_of_mass(model: &Model, data: &mut impl AsMut<KinematicsData>) -> R
     let data = data.as_mut();
     let nb = model.nbodies();
     for i in 0..nb {
-        data.com.composite[i] = model.inertias[i].transformed(&data.b_m_i(i));
+        data.com.composite[i] = model.inertias[i].transformed(&data.b_m_i[i]);
     }
     // children after parents (parent[i] < i): one backward sweep
     let mut total = Inertia::zero();
@@ -87,7 +87,7 @@ pub fn com_jacobian<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, data: &impl AsR
     for i in 0..model.nbodies() {
         let ic = &data.com.composite[i];
         let (m, mc) = (ic.mass, ic.com * ic.mass);
-        model.joints[i].for_each_world_column(&data.b_m_i(i), |k, s: Motion| {
+        model.joints[i].for_each_world_column(&data.b_m_i[i], |k, s: Motion| {
             let col = (s.lin * m + s.ang.cross(&mc)) / m_tot;
             for r in 0..3 {
                 out[(r, k)] = col[r];
@@ -107,7 +107,7 @@ pub fn com_jacobian_dot_times_v(model: &Model, data: &impl AsRef<KinematicsData>
         if m == 0.0 {
             continue;
         }
-        let c = data.b_m_i(i).act_point(&model.inertias[i].com);
+        let c = data.b_m_i[i].act_point(&model.inertias[i].com);
         let (v, a) = (&data.ov[i], &data.oa[i]);
         acc += (a.point_velocity(&c) + v.ang.cross(&v.point_velocity(&c))) * m;
     }
@@ -121,7 +121,7 @@ pub fn centroidal_momentum(model: &Model, data: &impl AsRef<KinematicsData>) -> 
     let c = data.com.com_b;
     let (mut lin, mut ang) = (Vec3::zeros(), Vec3::zeros());
     for i in 0..model.nbodies() {
-        let iw = model.inertias[i].transformed(&data.b_m_i(i));
+        let iw = model.inertias[i].transformed(&data.b_m_i[i]);
         let v = &data.ov[i];
         let cd = v.point_velocity(&iw.com);
         lin += cd * iw.mass;
@@ -138,7 +138,7 @@ pub fn centroidal_momentum_matrix<S: StorageMut<f64, Dyn, Dyn>>(model: &Model, d
     let c = data.com.com_b;
     for i in 0..model.nbodies() {
         let ic = data.com.composite[i];
-        model.joints[i].for_each_world_column(&data.b_m_i(i), |k, s: Motion| {
+        model.joints[i].for_each_world_column(&data.b_m_i[i], |k, s: Motion| {
             let h = ic.apply(&s); // momentum at the origin O of B: (moment about O, linear)
             let k_g = h.ang - c.cross(&h.lin);
             for r in 0..3 {

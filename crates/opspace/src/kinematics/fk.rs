@@ -7,16 +7,16 @@ use crate::model::Model;
 use crate::spatial::{Motion, Transform};
 
 /// One body of the forward pass: `liMi = X_tree · X_J(q_i)` and the pose in B (world
-/// axes, origin at body 0's origin), `bMi = bM_λ(i) · liMi`, from which the world pose
-/// `oMi = (R_i, b_p_i + base)` (the parent's entries must be current; body 0 sets
-/// `base`). Writes `li_m_i[i]`, `b_p_i[i]`, `o_m_i[i]`; returns `bMi`, the pose that the
+/// axes, origin at body 0's origin), `bMi = bM_λ(i) · liMi` (the parent's entry must be
+/// current; body 0 sets `base`; the world pose is `(R_i, b_m_i.trans + base)`). Writes
+/// `li_m_i[i]`, `b_m_i[i]`; returns `bMi`, the pose that the
 /// world-axes algorithms (CRBA, ABA, Jacobians) use, so that their results do not
 /// depend on where the robot stands. The FK loop of [`forward_kinematics`],
 /// [`forward_kinematics_support`], CRBA and ABA.
 #[inline(always)]
 pub(crate) fn body_pose(model: &Model, i: usize, q: &[f64], kin: &mut KinematicsData) -> Transform {
     let (li, b) = match model.parent[i] {
-        Some(p) => model.joints[i].transform_after(&kin.b_m_i(p), q),
+        Some(p) => model.joints[i].transform_after(&kin.b_m_i[p], q),
         None => {
             let li = model.joints[i].transform(q);
             if i == 0 {
@@ -26,8 +26,7 @@ pub(crate) fn body_pose(model: &Model, i: usize, q: &[f64], kin: &mut Kinematics
         }
     };
     kin.li_m_i[i] = li;
-    kin.b_p_i[i] = b.trans;
-    kin.o_m_i[i] = Transform { rot: b.rot, trans: b.trans + kin.base };
+    kin.b_m_i[i] = b;
     b
 }
 
@@ -46,7 +45,7 @@ pub(crate) fn body_velocity(model: &Model, i: usize, vj: Motion, ov: &mut [Motio
 
 /// Forward kinematics of every body.
 ///
-/// Reads `q` (nq, finite). Writes `data.li_m_i`, `data.o_m_i`, `data.base` and `data.b_p_i`.
+/// Reads `q` (nq, finite). Writes `data.li_m_i`, `data.b_m_i` and `data.base`.
 pub fn forward_kinematics(model: &Model, data: &mut impl AsMut<KinematicsData>, q: &[f64]) -> Result<()> {
     model.check_q(q)?;
     let data = data.as_mut();
@@ -61,7 +60,7 @@ pub fn forward_kinematics(model: &Model, data: &mut impl AsMut<KinematicsData>, 
 /// read. On a tree it is much cheaper than [`forward_kinematics`] (Talos's hand: 9 of 34
 /// bodies); on a chain it is the same work.
 ///
-/// Reads `q` (nq, finite). Writes `data.li_m_i`, `data.o_m_i`, `data.b_p_i` of those
+/// Reads `q` (nq, finite). Writes `data.li_m_i`, `data.b_m_i` of those
 /// bodies (and of body 0, which places B: `data.base`); the
 /// entries of the other bodies are left as they were (stale), so run
 /// [`forward_kinematics`] before anything that reads them.
@@ -102,7 +101,7 @@ pub fn forward_kinematics_with_velocity(model: &Model, data: &mut impl AsMut<Kin
     model.check_v("v", v)?;
     let data = data.as_mut();
     for (i, j) in model.joints.iter().enumerate() {
-        let vj = j.motion_world(&data.b_m_i(i), v);
+        let vj = j.motion_world(&data.b_m_i[i], v);
         let vi = body_velocity(model, i, vj, &mut data.ov);
         let ap = model.parent[i].map_or(Motion::zero(), |p| data.oa[p]);
         data.oa[i] = ap + vi.cross(&vj);
@@ -117,7 +116,7 @@ pub fn frame_pose(model: &Model, data: &impl AsRef<KinematicsData>, frame: usize
     model.check_frame(frame)?;
     let f = &model.frames[frame];
     Ok(match f.body {
-        Some(b) => data.o_m_i[b].compose(&f.placement),
+        Some(b) => data.o_m_i(b).compose(&f.placement),
         None => f.placement,
     })
 }
@@ -130,7 +129,7 @@ pub(crate) fn frame_pose_b(model: &Model, data: &KinematicsData, frame: usize) -
     model.check_frame(frame)?;
     let f = &model.frames[frame];
     Ok(match f.body {
-        Some(b) => data.b_m_i(b).compose(&f.placement),
+        Some(b) => data.b_m_i[b].compose(&f.placement),
         None => Transform { rot: f.placement.rot, trans: f.placement.trans - data.base },
     })
 }
@@ -140,7 +139,7 @@ pub fn update_frames(model: &Model, data: &mut impl AsMut<KinematicsData>) {
     let data = data.as_mut();
     for (k, f) in model.frames.iter().enumerate() {
         data.o_m_f[k] = match f.body {
-            Some(b) => data.o_m_i[b].compose(&f.placement),
+            Some(b) => data.o_m_i(b).compose(&f.placement),
             None => f.placement,
         };
     }

@@ -51,7 +51,7 @@ fn frame_and_point(model: &Model, data: &KinematicsData, frame: usize, point: &V
 fn for_each_support_column(model: &Model, data: &KinematicsData, body: Option<usize>, mut f: impl FnMut(usize, usize, Motion)) {
     let mut b = body;
     while let Some(i) = b {
-        model.joints[i].for_each_world_column(&data.b_m_i(i), |c, s| f(i, c, s));
+        model.joints[i].for_each_world_column(&data.b_m_i[i], |c, s| f(i, c, s));
         b = model.parent[i];
     }
 }
@@ -91,7 +91,7 @@ pub fn frame_jacobian<S: StorageMut<f64, Dyn, Dyn>>(
     let mut b = model.frames[frame].body;
     while let Some(i) = b {
         let j = &model.joints[i];
-        let xi = &data.b_m_i(i);
+        let xi = &data.b_m_i[i];
         for c in j.idx_v + j.nv..hi {
             write_col(out, c, &zero, &zero);
         }

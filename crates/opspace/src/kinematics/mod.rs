@@ -26,17 +26,15 @@ use crate::spatial::{Motion, Transform, Vec3};
 pub struct KinematicsData {
     /// Pose of each body in its parent body (X_tree · X_J(q)); written by FK.
     pub li_m_i: Vec<Transform>,
-    /// Pose of each body in the world; written by FK.
-    pub o_m_i: Vec<Transform>,
     /// World position of the origin of frame B, the frame of the world-axes spatial
     /// algebra: world axes, origin at body 0's origin (a floating base's position; a fixed
     /// base's root placement). Written by FK.
     pub base: Vec3,
-    /// Position of each body's origin in B (`o_m_i[i].trans − base`), computed along the
-    /// tree from B without forming world coordinates, so that it keeps full precision
-    /// however far the robot stands from the world origin (issue 14). The pose of body i
-    /// in B is [`KinematicsData::b_m_i`]. Written by FK.
-    pub b_p_i: Vec<Vec3>,
+    /// Pose of each body in B (world axes, origin at `base`), computed along the tree from
+    /// B without forming world coordinates, so that it keeps full precision however far the
+    /// robot stands from the world origin (issue 14); written by FK. The world pose is
+    /// [`KinematicsData::o_m_i`] = `(R, b_m_i.trans + base)`.
+    pub b_m_i: Vec<Transform>,
     /// Pose of each frame in the world; written by [`update_frames`].
     pub o_m_f: Vec<Transform>,
     /// Spatial velocity of each body, world axes, at the origin of B; written by FK with velocity.
@@ -53,9 +51,8 @@ impl KinematicsData {
         let nb = model.nbodies();
         KinematicsData {
             li_m_i: vec![Transform::identity(); nb],
-            o_m_i: vec![Transform::identity(); nb],
             base: Vec3::zeros(),
-            b_p_i: vec![Vec3::zeros(); nb],
+            b_m_i: vec![Transform::identity(); nb],
             o_m_f: vec![Transform::identity(); model.frames.len()],
             ov: vec![Motion::zero(); nb],
             oa: vec![Motion::zero(); nb],
@@ -65,10 +62,11 @@ impl KinematicsData {
 }
 
 impl KinematicsData {
-    /// Pose of body i in B: world axes, origin at `base` (`o_m_i[i]` translated by −`base`).
+    /// World pose of body i: its pose in B translated by `base` (needs FK).
     #[inline(always)]
-    pub fn b_m_i(&self, i: usize) -> Transform {
-        Transform { rot: self.o_m_i[i].rot, trans: self.b_p_i[i] }
+    pub fn o_m_i(&self, i: usize) -> Transform {
+        let b = &self.b_m_i[i];
+        Transform { rot: b.rot, trans: b.trans + self.base }
     }
 }
 

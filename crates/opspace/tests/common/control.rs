@@ -97,7 +97,7 @@ pub fn mass_matrix_explicit(model: &Model, q: &[f64]) -> DMatrix<f64> {
         kinematics::frame_jacobian(model, &data, f, &com_in_frame, Expressed::World, &mut j).unwrap();
         let jv = j.rows(0, 3).into_owned();
         let jw = j.rows(3, 3).into_owned();
-        let r = data.kinematics.o_m_i[i].rot;
+        let r = data.kinematics.o_m_i(i).rot;
         let ic = r * inertia.inertia_com * r.transpose();
         let ic = DMatrix::from_fn(3, 3, |a, b| ic[(a, b)]);
         a += jv.transpose() * &jv * inertia.mass + jw.transpose() * ic * jw;
