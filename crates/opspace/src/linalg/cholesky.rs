@@ -14,6 +14,12 @@ use nalgebra::DMatrix;
 /// that is not finite or not above `threshold` (before its square root),
 /// returning (index, pivot).
 pub fn cholesky(g: &mut [f64], n: usize, threshold: f64) -> std::result::Result<(), (usize, f64)> {
+    cholesky_kernel(g, n, threshold)
+}
+
+/// The body of [`cholesky`], inlined where n is a constant (see [`spd_inverse`]).
+#[inline(always)]
+fn cholesky_kernel(g: &mut [f64], n: usize, threshold: f64) -> std::result::Result<(), (usize, f64)> {
     for j in 0..n {
         let mut d = g[j * n + j];
         for k in 0..j {
@@ -88,6 +94,12 @@ pub(crate) fn solve_rows(l: &[f64], rhs: &mut [f64], out: &mut MatMut) {
 /// scratch): W = L⁻¹ into `out`'s lower triangle, then WᵀW into `c`'s upper
 /// triangle, then symmetrised into `out`.
 pub fn cholesky_inverse(c: &mut [f64], n: usize, out: &mut [f64]) {
+    cholesky_inverse_kernel(c, n, out)
+}
+
+/// The body of [`cholesky_inverse`], inlined where n is a constant (see [`spd_inverse`]).
+#[inline(always)]
+fn cholesky_inverse_kernel(c: &mut [f64], n: usize, out: &mut [f64]) {
     for j in 0..n {
         out[j * n + j] = 1.0 / c[j * n + j];
         for i in j + 1..n {
@@ -127,10 +139,22 @@ pub fn spd_inverse(a: &DMatrix<f64>, rel_tol: f64, scratch: &mut DMatrix<f64>, o
     let m = a.nrows();
     let tol = rel_tol * (0..m).map(|i| a[(i, i)]).fold(0.0f64, f64::max);
     scratch.copy_from(a);
-    if cholesky(scratch.as_mut_slice(), m, tol).is_err() {
+    let (s, o) = (scratch.as_mut_slice(), out.as_mut_slice());
+    // 6-D and 3-D tasks (the common ones): the same kernels on buffers of a known size,
+    // which the compiler unrolls without bounds checks (a third of the dynamic-size cost).
+    match m {
+        6 => spd_inverse_in(&mut s[..36], 6, tol, &mut o[..36]),
+        3 => spd_inverse_in(&mut s[..9], 3, tol, &mut o[..9]),
+        _ => spd_inverse_in(s, m, tol, o),
+    }
+}
+
+#[inline(always)]
+fn spd_inverse_in(s: &mut [f64], m: usize, tol: f64, out: &mut [f64]) -> bool {
+    if cholesky_kernel(s, m, tol).is_err() {
         return false;
     }
-    cholesky_inverse(scratch.as_mut_slice(), m, out.as_mut_slice());
+    cholesky_inverse_kernel(s, m, out);
     true
 }
 
