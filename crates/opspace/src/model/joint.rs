@@ -19,13 +19,13 @@
 //! ([`AxisKind`]); every function here is `#[inline(always)]` or `#[inline]` so that the
 //! algorithms' loops stay monomorphic.
 
-pub use super::axis::AxisKind;
-pub(crate) use super::axis::classify_axis;
+pub use super::axis::{AxisKind, PlacementRotation};
+pub(crate) use super::axis::{classify_axis, classify_rotation};
 use super::axis::{rotate_about, world_axis};
 use super::{JointSpec, Model};
 use crate::error::{Error, Result};
 use crate::rng::Rng;
-use crate::spatial::{log_so3, quat_exp, quat_mul, quat_to_rot, Force, Mat3, Motion, Transform, Vec3};
+use crate::spatial::{log_so3, quat_exp, quat_mul, quat_to_rot, Force, Motion, Transform, Vec3};
 
 /// The kind of a joint (one closed enum).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -214,6 +214,8 @@ pub struct Joint {
     pub axis_kind: AxisKind,
     /// Placement of the joint frame in the parent body frame (Featherstone's X_tree).
     pub placement: Transform,
+    /// Classification of `placement.rot` (set with it, as `axis_kind` with `kind`).
+    pub placement_rotation: PlacementRotation,
     /// First index of this joint's coordinates in q and in v.
     pub idx_q: usize,
     pub idx_v: usize,
@@ -229,22 +231,31 @@ impl Joint {
     }
 
     /// `(X_tree · X_J(q), oM_λ · X_tree · X_J(q))`: the body's pose in its parent and in the
-    /// world, given the parent's world pose. A revolute joint whose placement rotation is the
-    /// identity (every joint of Talos's URDF) composes `o_R = Rot(o_R_λ; axis, θ)` directly —
-    /// two column rotations — instead of `o_R_λ · (R_tree · R_J)`; same result to round-off.
+    /// world, given the parent's world pose. The world rotation is composed as
+    /// `(o_R_λ · R_tree) · R_J`: `R_tree` applied by its class ([`PlacementRotation`]: free
+    /// for the identity, as on every Talos joint, two column rotations about a coordinate
+    /// axis, as on Panda's) and a revolute `R_J` as two column rotations, instead of
+    /// `o_R_λ · (R_tree · R_J)` (two general 3 × 3 products); same result to round-off.
     #[inline(always)]
     pub fn transform_after(&self, parent: &Transform, q: &[f64]) -> (Transform, Transform) {
-        if let JointKind::Revolute { axis } | JointKind::Continuous { axis } = self.kind {
-            let p = &self.placement;
-            if p.rot == Mat3::identity() {
+        let p = &self.placement;
+        match self.kind {
+            JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
                 let (s, c) = q[self.idx_q].sin_cos();
                 let li = Transform { rot: rotate_about(&p.rot, self.axis_kind, &axis, s, c), trans: p.trans };
-                let o = Transform { rot: rotate_about(&parent.rot, self.axis_kind, &axis, s, c), trans: parent.rot * p.trans + parent.trans };
-                return (li, o);
+                let placed = self.placement_rotation.after(&parent.rot, &p.rot);
+                let o = Transform { rot: rotate_about(&placed, self.axis_kind, &axis, s, c), trans: parent.rot * p.trans + parent.trans };
+                (li, o)
+            }
+            JointKind::Prismatic { .. } => {
+                let li = self.transform(q);
+                (li, Transform { rot: self.placement_rotation.after(&parent.rot, &p.rot), trans: parent.rot * li.trans + parent.trans })
+            }
+            _ => {
+                let li = self.transform(q);
+                (li, parent.compose(&li))
             }
         }
-        let li = self.transform(q);
-        (li, parent.compose(&li))
     }
 
     /// `X_tree · X_J(q)`: the pose of the joint's body in its parent body.
@@ -508,7 +519,7 @@ impl Model {
     /// (quaternion). Returns the body index.
     pub(crate) fn push_joint(&mut self, name: &str, kind: JointKind, parent: Option<usize>, placement: Transform, link_name: &str, spec: Option<&JointSpec>) -> usize {
         let (nq, nv) = (kind.nq(), kind.nv());
-        self.joints.push(Joint { name: name.to_string(), kind, axis_kind: kind.axis_kind(), placement, idx_q: self.nq, idx_v: self.nv, nq, nv });
+        self.joints.push(Joint { name: name.to_string(), kind, axis_kind: kind.axis_kind(), placement, placement_rotation: classify_rotation(&placement.rot), idx_q: self.nq, idx_v: self.nv, nq, nv });
         self.parent.push(parent);
         self.inertias.push(crate::spatial::Inertia::zero());
         self.body_names.push(link_name.to_string());

@@ -16,7 +16,7 @@ fn joints() -> Vec<Joint> {
     let placement = Transform::new(axis_angle(&Vec3::new(1.0, 2.0, -1.0).normalize(), 0.7), Vec3::new(0.1, -0.2, 0.3));
     kinds
         .iter()
-        .map(|&kind| Joint { name: kind.name().into(), kind, axis_kind: kind.axis_kind(), placement, idx_q: 0, idx_v: 0, nq: kind.nq(), nv: kind.nv() })
+        .map(|&kind| Joint { name: kind.name().into(), kind, axis_kind: kind.axis_kind(), placement, placement_rotation: classify_rotation(&placement.rot), idx_q: 0, idx_v: 0, nq: kind.nq(), nv: kind.nv() })
         .collect()
 }
 
@@ -78,6 +78,46 @@ fn configuration_operations_agree() {
         j.configuration_rate(&q, &v, &mut rate);
         for k in 0..j.nq {
             assert!(((qp[k] - qm[k]) / (2.0 * h) - rate[k]).abs() < 1e-7, "{}: rate[{k}]", j.name);
+        }
+    }
+}
+
+/// The placement classes: URDF origins with one nonzero roll, pitch or yaw are rotations
+/// about X, Y, Z (exactly), anything else (two angles, an entry off by one ulp) is general.
+#[test]
+fn placement_rotations_are_classified_exactly() {
+    use crate::spatial::rpy;
+    use PlacementRotation::*;
+    assert_eq!(classify_rotation(&Mat3::identity()), Identity);
+    for a in [-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2, 0.3, -2.9] {
+        assert_eq!(classify_rotation(&rpy(a, 0.0, 0.0)), About(AxisKind::X), "roll {a}");
+        assert_eq!(classify_rotation(&rpy(0.0, a, 0.0)), About(AxisKind::Y), "pitch {a}");
+        assert_eq!(classify_rotation(&rpy(0.0, 0.0, a)), About(AxisKind::Z), "yaw {a}");
+        assert_eq!(classify_rotation(&rpy(a, 0.2, 0.0)), General, "roll {a} and pitch");
+        let mut r = rpy(a, 0.0, 0.0);
+        r[(1, 1)] = r[(1, 1)].next_up();
+        assert_eq!(classify_rotation(&r), General, "roll {a}, one entry perturbed");
+    }
+}
+
+/// `transform_after` (the forward-kinematics step, with the placement applied by its
+/// class) is `parent ∘ transform(q)` for every joint kind and every placement class.
+#[test]
+fn transform_after_composes_the_joint_transform() {
+    use crate::spatial::rpy;
+    let mut rng = Rng::new(7);
+    let rots = [Mat3::identity(), rpy(1.1, 0.0, 0.0), rpy(0.0, -0.4, 0.0), rpy(0.0, 0.0, 2.5), rpy(0.3, -0.7, 1.9)];
+    for mut j in joints() {
+        for rot in rots {
+            j.placement.rot = rot;
+            j.placement_rotation = classify_rotation(&rot);
+            let parent = Transform::new(axis_angle(&Vec3::new(rng.normal(), rng.normal(), rng.normal()).normalize(), 0.9), Vec3::new(0.2, -0.3, 0.5));
+            let mut q = vec![0.0; j.nq];
+            j.random(&mut rng, &vec![-2.0; j.nq], &vec![2.0; j.nq], &mut q);
+            let (li, o) = j.transform_after(&parent, &q);
+            let (li_ref, o_ref) = (j.transform(&q), parent.compose(&j.transform(&q)));
+            let err = (li.rot - li_ref.rot).norm() + (li.trans - li_ref.trans).norm() + (o.rot - o_ref.rot).norm() + (o.trans - o_ref.trans).norm();
+            assert!(err < 1e-14, "{} with placement {:?}: {err:e}", j.name, j.placement_rotation);
         }
     }
 }

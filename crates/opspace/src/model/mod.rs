@@ -16,7 +16,7 @@ mod joint;
 
 pub use builder::{FrameSpec, JointSpec, LinkSpec, ModelBuilder};
 pub use config::QUATERNION_TOLERANCE;
-pub use joint::{AxisKind, Joint, JointKind};
+pub use joint::{AxisKind, Joint, JointKind, PlacementRotation};
 
 use crate::error::{Error, Result};
 use crate::spatial::{Inertia, Mat3, Transform, Vec3};
