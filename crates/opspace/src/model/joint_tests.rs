@@ -1,6 +1,6 @@
 //! Unit tests of the joint calculation (model/joint.rs).
 use super::*;
-use crate::spatial::axis_angle;
+use crate::spatial::{axis_angle, Mat3};
 
 fn joints() -> Vec<Joint> {
     let general = Vec3::new(0.3, -0.5, 0.8).normalize();
