@@ -53,28 +53,31 @@ pub(crate) fn crba_at_poses(model: &Model, data: &mut Data) {
     }
     let nv = model.nv;
     let a = mass_matrix.as_mut_slice(); // column-major: (r, c) at r + c nv
+    let arm = &model.armature;
+    assert!(a.len() == nv * nv && s.len() == nv && dof_parent.len() == nv);
     for i in (0..model.nbodies()).rev() {
         let j = &model.joints[i];
         let ici = ic[i];
         for c in j.idx_v..j.idx_v + j.nv {
-            let f = ici.apply(&s[c]);
-            let mut d = c;
-            loop {
+            let f = ici.apply(&s[c]); // (c < s.len() = nv from here on)
+            a[c + c * nv] = s[c].dot(&f) + arm[c];
+            // the ancestors d of c: λ(c), λ(λ(c)), ... (usize::MAX ends the chain)
+            let mut d = dof_parent[c];
+            while d < nv {
                 let val = s[d].dot(&f);
-                a[c + d * nv] = val;
-                a[d + c * nv] = val;
-                d = dof_parent[d];
-                if d == usize::MAX {
-                    break;
+                // SAFETY: c < nv and d < nv, so c + d nv and d + c nv are at most
+                // nv − 1 + (nv − 1) nv = nv² − 1 < a.len(). (The hot loop of CRBA: these
+                // two bounds checks, which the compiler cannot drop, are a tenth of it.)
+                unsafe {
+                    *a.get_unchecked_mut(c + d * nv) = val;
+                    *a.get_unchecked_mut(d + c * nv) = val;
                 }
+                d = dof_parent[d];
             }
         }
         if let Some(p) = model.parent[i] {
             ic[p].add_assign(&ici);
         }
-    }
-    for (k, arm) in model.armature.iter().enumerate() {
-        a[k + k * nv] += arm;
     }
     *factorized = false;
 }
