@@ -28,9 +28,8 @@ use crate::model::Model;
 /// [`crate::kinematics::forward_kinematics`] does. Clears
 /// `data.dynamics.factorized`. Needs nothing to have run.
 pub fn crba(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> Result<()> {
-    model.check_q(q)?;
     super::check_data(model, data)?;
-    crate::kinematics::forward_kinematics(model, data, q)?;
+    crate::kinematics::forward_kinematics(model, data, q)?; // (checks q)
     crba_at_poses(model, data);
     Ok(())
 }
