@@ -119,12 +119,12 @@ impl PyWholeBody {
     fn task_jacobian<'py>(&self, py: Python<'py>, k: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let c = self.lock()?;
         let lv = c.levels.get(k).ok_or_else(|| invalid(format!("task index {k} out of range ({} tasks)", c.levels.len())))?;
-        Ok(mat(py, &opspace::task::support::support_consistent_jacobian(&c.support, &lv.jp).py()?))
+        Ok(mat(py, &opspace::task::support::support_consistent_jacobian(&c.support_analysis().py()?, &lv.jp).py()?))
     }
     /// N_s of the last tick (nv × nv).
     #[getter]
     fn support_nullspace<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        Ok(mat(py, &self.lock()?.support.support.nullspace))
+        Ok(mat(py, &self.lock()?.support_analysis().py()?.support.nullspace))
     }
     /// The distribution QP's report at the last tick: dict(sweeps, converged, active, max_violation).
     #[getter]

@@ -162,7 +162,7 @@ fn support_quantities_and_contact_consistent_task_identities() {
             continue;
         }
         let mut td = TaskDynamics::new(3, m.nv);
-        constrained_inertia(&sd, &jt, Regularization::None, &mut td).unwrap();
+        constrained_inertia(&factor, &sd, &jt, Regularization::None, &mut td).unwrap();
         let l = &td.lambda;
         assert!((l - l.transpose()).abs().max() < 1e-9 * (1.0 + l.abs().max()), "seed {seed}: Λ* symmetric");
         assert!(l.clone().symmetric_eigen().eigenvalues.min() > 0.0, "seed {seed}: Λ* positive definite");

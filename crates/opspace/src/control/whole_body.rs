@@ -4,12 +4,19 @@
 //!
 //! Per tick, with the model estimate's A (LTDL factor), b, g and the supports J_s, J̇_s q̇:
 //!
-//! 1. the support quantities Λ_s, J̄_s, N_s and Ā⁻¹ = N_s A⁻¹ ([`crate::task::support`]);
+//! 1. the support quantities Λ_s, J̄_s, G_s = A⁻¹J_sᵀ ([`crate::task::support`]), which
+//!    represent N_s = I − J̄_s J_s and Ā⁻¹ = N_s A⁻¹ without forming them;
 //! 2. the tasks in decreasing priority, each through J_{k|p} = J_k N*_{p(k)}:
 //!    `F_k = Λ*_{k|p} (F*_k − J̇_k q̇ − J_k q̈_free(τ_{<k}))`, `τ += J_{k|p}ᵀ F_k`,
 //!    `N* −= J̄*_{k|p} J_{k|p}`, with q̈_free(τ) = Ā⁻¹(τ − b − g) − J̄_s J̇_s q̇ — so that
 //!    ẍ_k = F*_k for every task that keeps full rank, untouched by those below;
-//! 3. the posture `τ += N*ᵀ (Â q̈₀ + b̂ + ĝ)`;
+//! 3. the posture `τ += N*ᵀ (Â q̈₀ + b̂ + ĝ)`.
+//!
+//! Steps 2–3 run on thin matrices only (Talos: n = 36, four tasks of 3 rows): N* =
+//! I − Σ_i J̄*_i J_{i|p} is kept as its terms, so J_k N* = J_k − Σ_i (J_k J̄*_i) J_{i|p} and
+//! N*ᵀ γ = γ − Σ_i J_{i|p}ᵀ (J̄*_iᵀ γ); q̈_free is updated by Ā⁻¹ J_{k|p}ᵀ F_k = J̄*_k (Λ*⁻¹ F_k)
+//! = J̄*_k r_k (r_k the task's right-hand side, F_k = Λ* r_k); Ā⁻¹ J_{k|p}ᵀ comes from
+//! [`constrained_inertia`] through the LTDL factor. Nothing n × n is formed per tick.
 //! 4. the actuator torques Γ = τ_j + J_{s,j}ᵀ λ, J_{s,b}ᵀ λ = −τ_b, with the contact wrenches
 //!    chosen by [`super::contact::Distribution`] (internal forces: friction cones, centres of
 //!    pressure); the base's six entries of the output are zero.
@@ -21,13 +28,12 @@ use super::com_task::ComTask;
 use super::contact::{Contact, Distribution};
 use super::opspace_controller::Posture;
 use super::task::FrameTask;
-use super::{check_tau_out, Controller, Estimate, Needs};
+use super::{check_tau_out, Controller, Estimate};
 use crate::error::{Error, Result};
 use crate::kinematics;
 use crate::model::Model;
 use crate::spatial::{Mat3, Transform};
-use crate::task::support::{constrained_inertia, reaction_forces, support_dynamics, SupportDynamics};
-use crate::linalg::gemm_small;
+use crate::task::support::{constrained_inertia, reaction_forces, support_quantities, SupportDynamics};
 use crate::task::{Regularization, Regularized, TaskDynamics};
 use nalgebra::{DMatrix, DVector};
 
@@ -66,7 +72,8 @@ impl WholeBodyTask {
     }
 }
 
-/// One level of the hierarchy: J_{k|p}, Λ*_{k|p}, J̄*_{k|p} (a TaskDynamics), F_k.
+/// One level of the hierarchy: J_{k|p}, Λ*_{k|p}, J̄*_{k|p} (a TaskDynamics; its
+/// `nullspace` is not used), F_k.
 pub struct Level {
     pub jp: DMatrix<f64>,
     pub dynamics: TaskDynamics,
@@ -82,13 +89,13 @@ pub struct WholeBodyController {
     pub tasks: Vec<WholeBodyTask>,
     pub levels: Vec<Level>,
     posture: Option<Posture>,
+    /// The supports' quantities of the last tick (thin: [`support_quantities`]; the explicit
+    /// N_s and Ā⁻¹ from [`Self::support_analysis`]).
     pub support: SupportDynamics,
     pub distribution: Distribution,
     /// J_s (m_s × nv), J̇_s q̇ (+ stabilization) of the last tick.
     pub js: DMatrix<f64>,
     pub hs: DVector<f64>,
-    /// N* after the last task (nv × nv).
-    pub nullspace: DMatrix<f64>,
     /// The motion torque τ (nv) and the output Γ (nv, zero on the base) of the last tick.
     pub tau: DVector<f64>,
     pub gamma: DVector<f64>,
@@ -101,7 +108,7 @@ pub struct WholeBodyController {
     jsb: DMatrix<f64>,
     f0: DVector<f64>,
     w: DVector<f64>,
-    work: DVector<f64>,
+    ps: DVector<f64>,
     qdd_free: DVector<f64>,
     bg: DVector<f64>,
     gamma0: DVector<f64>,
@@ -141,7 +148,6 @@ impl WholeBodyController {
             support: SupportDynamics::new(ms, n),
             js: DMatrix::zeros(ms, n),
             hs: DVector::zeros(ms),
-            nullspace: DMatrix::identity(n, n),
             tau: DVector::zeros(n),
             gamma: DVector::zeros(n),
             contact_wrenches: DVector::zeros(ms),
@@ -151,7 +157,7 @@ impl WholeBodyController {
             jsb: DMatrix::zeros(ms, 6),
             f0: DVector::zeros(ms),
             w: DVector::zeros(ms),
-            work: DVector::zeros(n),
+            ps: DVector::zeros(ms),
             qdd_free: DVector::zeros(n),
             bg: DVector::zeros(n),
             gamma0: DVector::zeros(n),
@@ -214,58 +220,118 @@ impl WholeBodyController {
     }
 }
 
-impl Controller for WholeBodyController {
-    fn torque(&mut self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]) -> Result<()> {
-        check_tau_out(&self.estimate.model, out)?;
-        self.estimate.update(q, v, Needs { kinematics: true, mass_matrix: true, bias: true })?;
-        if self.tasks.iter().any(|k| matches!(k, WholeBodyTask::Com(_))) {
-            let (m, d) = (&self.estimate.model, &mut self.estimate.data);
-            kinematics::center_of_mass(m, d)?;
-        }
-        self.supports(v)?;
+impl WholeBodyController {
+    /// Step 2 of the module doc for every task: J_{k|p}, Λ*, J̄*, F_k, τ += J_{k|p}ᵀ F_k.
+    /// Needs the supports' quantities, the tasks' update, `bg` and q̈_free(0) in `qdd_free`.
+    fn hierarchy(&mut self) -> Result<()> {
         let n = self.estimate.model.nv;
-        {
-            let factor = self.estimate.factor()?;
-            support_dynamics(&factor, &self.js, self.hs.as_slice(), self.estimate.b().as_slice(), self.estimate.g().as_slice(), &mut self.support)?;
-        }
-        for task in self.tasks.iter_mut() {
-            task.update(&self.estimate.model, &self.estimate.data, t, v)?;
-        }
-        self.estimate.bias_and_gravity(&mut self.bg);
-        self.tau.fill(0.0);
-        self.nullspace.fill_with_identity();
+        let factor = self.estimate.factor()?;
         let sd = &self.support;
-        for (k, (task, lv)) in self.tasks.iter().zip(self.levels.iter_mut()).enumerate() {
-            let (j, h, fstar, reg) = task.parts();
-            if k == 0 {
-                lv.jp.copy_from(j);
-            } else {
-                gemm_small(&mut lv.jp, 1.0, j, &self.nullspace, 0.0);
+        for k in 0..self.levels.len() {
+            let (done, rest) = self.levels.split_at_mut(k);
+            let lv = &mut rest[0];
+            let (j, h, fstar, reg) = self.tasks[k].parts();
+            // J_{k|p} = J_k N*_{k−1} = J_k − Σ_{i<k} (J_k J̄*_i) J_{i|p}
+            lv.jp.copy_from(j);
+            for up in done.iter() {
+                for s in 0..up.jp.nrows() {
+                    let jbar_s = up.dynamics.jbar.column(s);
+                    for r in 0..lv.jp.nrows() {
+                        let c = j.row(r).tr_dot(&jbar_s);
+                        let (mk, mi) = (lv.jp.nrows(), up.jp.nrows());
+                        let (dst, src) = (lv.jp.as_mut_slice(), up.jp.as_slice());
+                        for i in 0..n {
+                            dst[r + i * mk] -= c * src[s + i * mi];
+                        }
+                    }
+                }
             }
-            lv.status = constrained_inertia(sd, &lv.jp, reg, &mut lv.dynamics)?;
-            // q̈_free = Ā⁻¹ (τ − b − g) + q̈_s
-            for i in 0..n {
-                self.work[i] = self.tau[i] - self.bg[i];
-            }
-            self.qdd_free.gemv(1.0, &sd.a_bar_inv, &self.work, 0.0);
-            self.qdd_free += &sd.qdd_support;
+            lv.status = constrained_inertia(&factor, sd, &lv.jp, reg, &mut lv.dynamics)?;
+            // r = F* − J̇q̇ − J q̈_free, F = Λ* r, τ += J_{k|p}ᵀ F, q̈_free += J̄* r
             lv.rhs.copy_from(fstar);
             lv.rhs -= h;
             lv.rhs.gemv(-1.0, j, &self.qdd_free, 1.0);
             lv.force.gemv(1.0, &lv.dynamics.lambda, &lv.rhs, 0.0);
             self.tau.gemv_tr(1.0, &lv.jp, &lv.force, 1.0);
-            gemm_small(&mut self.nullspace, -1.0, &lv.dynamics.jbar, &lv.jp, 1.0);
+            self.qdd_free.gemv(1.0, &lv.dynamics.jbar, &lv.rhs, 1.0);
         }
+        Ok(())
+    }
+
+    /// `v ← N*ᵀ v = v − Σ_k J_{k|p}ᵀ (J̄*_kᵀ v)`, N* after the last task.
+    fn project_nullspace_transpose(levels: &[Level], v: &mut DVector<f64>) {
+        let n = v.len();
+        for lv in levels {
+            for s in 0..lv.jp.nrows() {
+                let jbar_s = &lv.dynamics.jbar.as_slice()[s * n..(s + 1) * n];
+                let c: f64 = jbar_s.iter().zip(v.iter()).map(|(a, b)| a * b).sum();
+                for i in 0..n {
+                    v[i] -= c * lv.jp[(s, i)];
+                }
+            }
+        }
+    }
+
+    /// N* = I − Σ_k J̄*_k J_{k|p} after the last task of the last tick (nv × nv; allocates:
+    /// for analysis, the tick does not form it).
+    pub fn task_nullspace(&self) -> DMatrix<f64> {
+        let n = self.estimate.model.nv;
+        let mut ns = DMatrix::identity(n, n);
+        for lv in &self.levels {
+            ns -= &lv.dynamics.jbar * &lv.jp;
+        }
+        ns
+    }
+
+    /// The supports' quantities of the last tick with the explicit N_s and Ā⁻¹
+    /// ([`crate::task::support::explicit_projections`]; allocates: for analysis).
+    pub fn support_analysis(&self) -> Result<SupportDynamics> {
+        let mut sd = self.support.clone();
+        crate::task::support::explicit_projections(&self.estimate.factor()?, &self.js, &mut sd);
+        Ok(sd)
+    }
+}
+
+impl Controller for WholeBodyController {
+    fn torque(&mut self, t: f64, q: &[f64], v: &[f64], out: &mut [f64]) -> Result<()> {
+        check_tau_out(&self.estimate.model, out)?;
+        // FK with velocity, Â and its factor, b̂ + ĝ in one pass over the bodies
+        self.estimate.update_tick(q, v)?;
+        self.bg.copy_from(&self.estimate.data.dynamics.tau);
+        if self.tasks.iter().any(|k| matches!(k, WholeBodyTask::Com(_))) {
+            let (m, d) = (&self.estimate.model, &mut self.estimate.data);
+            kinematics::center_of_mass(m, d)?;
+        }
+        self.supports(v)?;
+        for task in self.tasks.iter_mut() {
+            task.update(&self.estimate.model, &self.estimate.data, t, v)?;
+        }
+        {
+            let factor = self.estimate.factor()?;
+            support_quantities(&factor, &self.js, self.hs.as_slice(), &mut self.support)?;
+            // q̈_free(0) = Ā⁻¹(−b − g) − J̄_s J̇_s q̇ = u − J̄_s (J_s u + J̇_s q̇), u = −A⁻¹(b + g)
+            self.qdd_free.copy_from(&self.bg);
+            self.qdd_free.neg_mut();
+            factor.solve(self.qdd_free.as_mut_slice());
+        }
+        self.ps.copy_from(&self.hs);
+        self.ps.gemv(1.0, &self.js, &self.qdd_free, 1.0);
+        self.qdd_free.gemv(-1.0, &self.support.support.jbar, &self.ps, 1.0);
+        self.tau.fill(0.0);
+        self.hierarchy()?;
         if let Some(p) = self.posture.as_mut() {
             p.acceleration(&self.estimate.model, t, q, v, &mut self.posture_ws, &mut self.qdd0)?;
             self.gamma0.copy_from(&self.bg);
             self.gamma0.gemv(1.0, &self.estimate.data.dynamics.mass_matrix, &self.qdd0, 1.0);
-            self.tau.gemv_tr(1.0, &self.nullspace, &self.gamma0, 1.0);
+            Self::project_nullspace_transpose(&self.levels, &mut self.gamma0);
+            self.tau += &self.gamma0;
         } else if self.tasks.is_empty() {
+            let (m, d) = (&self.estimate.model, &mut self.estimate.data);
+            crate::dynamics::gravity(m, d, q)?;
             self.tau.copy_from(self.estimate.g());
         }
         // contact wrenches and actuator torques
-        reaction_forces(&self.support, self.tau.as_slice(), self.estimate.b().as_slice(), self.estimate.g().as_slice(), &mut self.work, &mut self.f0)?;
+        reaction_forces(&self.support, self.tau.as_slice(), self.bg.as_slice(), &mut self.f0)?;
         for i in 0..self.support.ms {
             for c in 0..6 {
                 self.jsb[(i, c)] = self.js[(i, c)];
@@ -351,13 +417,13 @@ pub fn contact_dynamics(model: &Model, data: &mut crate::Data, q: &[f64], v: &[f
     let factor = crate::dynamics::mass_matrix_factor(model, data)?;
     support_dynamics(&factor, &js, hs.as_slice(), b.as_slice(), g.as_slice(), &mut sd)?;
     let mut td = TaskDynamics::new(j.nrows(), n);
-    contact_consistent_task(&sd, j, jdot_v, b.as_slice(), g.as_slice(), Regularization::None, &mut td)?;
+    contact_consistent_task(&factor, &sd, j, jdot_v, b.as_slice(), g.as_slice(), Regularization::None, &mut td)?;
     let jstar = support_consistent_jacobian(&sd, j)?;
     let f = &td.mu + &td.p;
     let gamma = jstar.transpose() * &f;
     let mut tau = DVector::zeros(n);
     tau.rows_mut(6, n - 6).copy_from(&gamma);
-    let (mut work, mut fs) = (DVector::zeros(n), DVector::zeros(ms));
-    reaction_forces(&sd, tau.as_slice(), b.as_slice(), g.as_slice(), &mut work, &mut fs)?;
+    let mut fs = DVector::zeros(ms);
+    reaction_forces(&sd, tau.as_slice(), (&b + &g).as_slice(), &mut fs)?;
     Ok(ContactDynamics { lambda: td.lambda, mu: td.mu, p: td.p, jstar, ns: sd.support.nullspace, forces: -fs })
 }

@@ -331,6 +331,53 @@ impl<'a> AFactor<'a> {
         out.copy_from_slice(acc.as_slice());
     }
 
+    /// `y ← Y D⁻¹ L⁻ᵀ = J A⁻¹` in place, from `y` = Y = J L⁻¹ (m × n, column-major, as
+    /// left by [`Self::j_ainv_jt`]): the thin product J A⁻¹ (the transpose of A⁻¹ Jᵀ) by
+    /// one walk of the λ chains for all m rows, root first (w_k = y_k / D_k − Σ_{j ∈ λ*(k)}
+    /// L_kj w_j, with y_k the column of dof k).
+    pub fn y_to_j_ainv(&self, y: &mut [f64], m: usize) {
+        match m {
+            6 => self.y_to_j_ainv_fixed::<6>(y),
+            3 => self.y_to_j_ainv_fixed::<3>(y),
+            _ => self.y_to_j_ainv_dyn(y, m),
+        }
+    }
+
+    fn y_to_j_ainv_dyn(&self, y: &mut [f64], m: usize) {
+        let (l, p) = (self.ltdl, self.dof_parent);
+        assert_eq!(y.len(), m * self.n());
+        for k in 0..self.n() {
+            let (lo, hi) = y.split_at_mut(k * m);
+            let yk = &mut hi[..m];
+            let dinv = 1.0 / l[(k, k)];
+            yk.iter_mut().for_each(|x| *x *= dinv);
+            let mut j = p[k];
+            while j != NONE {
+                let lkj = l[(k, j)];
+                for (a, b) in yk.iter_mut().zip(&lo[j * m..j * m + m]) {
+                    *a -= lkj * b;
+                }
+                j = p[j];
+            }
+        }
+    }
+
+    fn y_to_j_ainv_fixed<const M: usize>(&self, y: &mut [f64]) {
+        type V<const M: usize> = nalgebra::SVector<f64, M>;
+        let n = self.n();
+        let (l, p) = (self.ltdl.as_slice(), self.dof_parent);
+        assert_eq!(y.len(), M * n);
+        for k in 0..n {
+            let mut w = V::<M>::from_column_slice(&y[k * M..k * M + M]) / l[k + k * n];
+            let mut j = p[k];
+            while j != NONE {
+                w.axpy(-l[k + j * n], &V::<M>::from_column_slice(&y[j * M..j * M + M]), 1.0);
+                j = p[j];
+            }
+            y[k * M..k * M + M].copy_from_slice(w.as_slice());
+        }
+    }
+
     /// `X = A⁻¹ Jᵀ M = L⁻¹ D⁻¹ (Yᵀ M)` from `y` = Y = J L⁻¹ (m × n, as left by
     /// [`Self::j_ainv_jt`]) and `mm` = M (m × m); `out` is X (n × m), all
     /// column-major. With M = Λ this is Khatib's J̄ (Featherstone 2010, §5).

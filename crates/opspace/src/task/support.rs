@@ -4,39 +4,43 @@
 //!
 //! ```text
 //! A q̈ + b + g + J_sᵀ f_s = Uᵀ Γ,   J_s q̈ + J̇_s q̇ = 0
-//! Λ_s = (J_s A⁻¹ J_sᵀ)⁻¹,  J̄_s = A⁻¹ J_sᵀ Λ_s,  N_s = I − J̄_s J_s        (a TaskDynamics of J_s)
+//! Λ_s = (J_s A⁻¹ J_sᵀ)⁻¹,  J̄_s = (J_s A⁻¹)ᵀ Λ_s,  N_s = I − J̄_s J_s
 //! f_s = J̄_sᵀ (τ − b − g) + Λ_s J̇_s q̇         (reaction forces of a generalized force τ = UᵀΓ)
-//! Ā⁻¹ := N_s A⁻¹ = A⁻¹ N_sᵀ                   (symmetric, rank n − m_s)
+//! Ā⁻¹ := N_s A⁻¹ = A⁻¹ N_sᵀ = A⁻¹ − J̄_s (J_s A⁻¹)   (symmetric, rank n − m_s)
 //! q̈ = Ā⁻¹ (τ − b − g) − J̄_s J̇_s q̇
 //! Λ*⁻¹ = J Ā⁻¹ Jᵀ,  J̄* = Ā⁻¹ Jᵀ Λ*,  μ* = J̄*ᵀ b − Λ* (J̇q̇ − J J̄_s J̇_s q̇),  p* = J̄*ᵀ g
 //! ```
 //!
 //! f_s is the wrench the robot applies on its supports; the ground's on the robot is −f_s.
-//! The quantities Λ_s, J̄_s, N_s are those of [`super::dynamics`] applied to the stacked
-//! support Jacobian (no second implementation); Ā⁻¹ is formed explicitly once (n solves
-//! with the LTDL factor) because every task of a hierarchy needs it.
+//! Λ_s comes from [`super::dynamics`] applied to the stacked support Jacobian (no second
+//! implementation). No n × n matrix is formed on the path of a control tick
+//! ([`support_quantities`], [`constrained_inertia`]): Ā⁻¹ is applied to thin matrices as
+//! Ā⁻¹ Jᵀ = Z − J̄_s (J G_s)ᵀ, with Z = A⁻¹ Jᵀ = ((J L⁻¹) D⁻¹ L⁻ᵀ)ᵀ by the LTDL factor
+//! (one walk of the tree for the m rows, [`AFactor::y_to_j_ainv`]) and G_s = A⁻¹ J_sᵀ kept
+//! from the supports. [`support_dynamics`] adds the explicit N_s and Ā⁻¹ for analysis.
 
-use super::dynamics::{invert_lambda, task_dynamics, Regularization, Regularized, TaskDynamics};
+use super::dynamics::{coriolis_and_gravity, invert_lambda, lambda_inverse, Regularization, Regularized, TaskDynamics};
 use crate::dynamics::AFactor;
 use crate::linalg::gemm_small;
 use crate::error::{check_vector, Error, Result};
 use nalgebra::{DMatrix, DVector, Dyn, Matrix, Storage};
 
-/// The supports' quantities and the constrained inverse inertia, with their workspace.
+/// The supports' quantities, with their workspace.
 #[derive(Clone, Debug)]
 pub struct SupportDynamics {
     /// Number of support rows m_s and of dofs n.
     pub ms: usize,
     pub n: usize,
-    /// Λ_s, J̄_s, N_s (and μ_s, p_s) of the stacked supports.
+    /// Λ_s, J̄_s (and μ_s, p_s, N_s from [`support_dynamics`] only) of the stacked supports.
     pub support: TaskDynamics,
-    /// Ā⁻¹ = N_s A⁻¹ (n × n).
+    /// G_s = A⁻¹ J_sᵀ (n × m_s).
+    pub ainv_jst: DMatrix<f64>,
+    /// Ā⁻¹ = N_s A⁻¹ (n × n): written by [`support_dynamics`] only (analysis).
     pub a_bar_inv: DMatrix<f64>,
     /// −J̄_s J̇_s q̇ (n): the acceleration the supports' J̇q̇ causes.
     pub qdd_support: DVector<f64>,
     /// Λ_s J̇_s q̇ (m_s).
     pub lambda_h: DVector<f64>,
-    tmp: DMatrix<f64>,
 }
 
 impl SupportDynamics {
@@ -45,19 +49,51 @@ impl SupportDynamics {
             ms,
             n,
             support: TaskDynamics::new(ms, n),
+            ainv_jst: DMatrix::zeros(n, ms),
             a_bar_inv: DMatrix::zeros(n, n),
             qdd_support: DVector::zeros(n),
             lambda_h: DVector::zeros(ms),
-            tmp: DMatrix::zeros(ms, n),
         }
     }
 }
 
-/// Λ_s, J̄_s, N_s, Ā⁻¹, −J̄_s J̇_s q̇ and Λ_s J̇_s q̇ of the supports `js` (m_s × n), `hs` = J̇_s q̇.
+/// Λ_s, G_s = A⁻¹ J_sᵀ, J̄_s, −J̄_s J̇_s q̇ and Λ_s J̇_s q̇ of the supports `js` (m_s × n), `hs` = J̇_s q̇:
+/// what a control tick needs (no n × n product).
 ///
-/// Reads the factor of A and b, g (n). Writes every field of `out`. Errors: shapes,
-/// non-finite input, supports whose Λ_s⁻¹ is singular (redundant supports:
-/// [`Error::Singular`]).
+/// Reads the factor of A. Writes `out.support.{y, lambda_inv, lambda, jbar, status}`,
+/// `ainv_jst`, `qdd_support`, `lambda_h`. Errors: shapes, non-finite input, supports whose
+/// Λ_s⁻¹ is singular (redundant supports: [`Error::Singular`]).
+pub fn support_quantities<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, js: &Matrix<f64, Dyn, Dyn, S>, hs: &[f64], out: &mut SupportDynamics) -> Result<()> {
+    let (ms, n) = (out.ms, out.n);
+    if js.nrows() != ms || js.ncols() != n {
+        return Err(Error::shape("support Jacobian", format!("({ms}, {n})"), format!("({}, {})", js.nrows(), js.ncols())));
+    }
+    check_vector("J̇_s q̇", hs, ms)?;
+    let sd = &mut out.support;
+    lambda_inverse(factor, js, sd)?;
+    invert_lambda(Regularization::None, sd).map_err(|e| match e {
+        Error::Singular(_) => Error::Singular("the supports' J_s A⁻¹ J_sᵀ is singular: two supports hold the same directions".into()),
+        e => e,
+    })?;
+    // G_s = (Y_s D⁻¹ L⁻ᵀ)ᵀ (with out.support.nullspace as scratch: it is not formed here)
+    let ws = &mut sd.nullspace.as_mut_slice()[..ms * n];
+    ws.copy_from_slice(sd.y.as_slice());
+    factor.y_to_j_ainv(ws, ms);
+    for r in 0..ms {
+        for k in 0..n {
+            out.ainv_jst[(k, r)] = ws[r + k * ms];
+        }
+    }
+    gemm_small(&mut sd.jbar, 1.0, &out.ainv_jst, &sd.lambda, 0.0);
+    let hsv = nalgebra::DVectorView::from_slice(hs, ms);
+    out.lambda_h.gemv(1.0, &sd.lambda, &hsv, 0.0);
+    out.qdd_support.gemv(-1.0, &sd.jbar, &hsv, 0.0);
+    Ok(())
+}
+
+/// Everything of [`support_quantities`], and μ_s, p_s (from b, g (n)), N_s =
+/// I − J̄_s J_s and Ā⁻¹ = A⁻¹ − J̄_s J_s A⁻¹ formed explicitly ([`explicit_projections`]):
+/// for analysis. Writes every field of `out`.
 pub fn support_dynamics<S: Storage<f64, Dyn, Dyn>>(
     factor: &AFactor,
     js: &Matrix<f64, Dyn, Dyn, S>,
@@ -66,23 +102,24 @@ pub fn support_dynamics<S: Storage<f64, Dyn, Dyn>>(
     g: &[f64],
     out: &mut SupportDynamics,
 ) -> Result<()> {
-    let (ms, n) = (out.ms, out.n);
-    if js.nrows() != ms || js.ncols() != n {
-        return Err(Error::shape("support Jacobian", format!("({ms}, {n})"), format!("({}, {})", js.nrows(), js.ncols())));
-    }
-    task_dynamics(factor, js, hs, b, g, Regularization::None, &mut out.support)
-        .map_err(|e| match e {
-            Error::Singular(_) => Error::Singular("the supports' J_s A⁻¹ J_sᵀ is singular: two supports hold the same directions".into()),
-            e => e,
-        })?;
-    // A⁻¹ column by column, then Ā⁻¹ = A⁻¹ − J̄_s (J_s A⁻¹)
+    support_quantities(factor, js, hs, out)?;
+    coriolis_and_gravity(hs, b, g, &mut out.support)?;
+    explicit_projections(factor, js, out);
+    Ok(())
+}
+
+/// N_s = I − J̄_s J_s into `out.support.nullspace` and Ā⁻¹ = A⁻¹ − J̄_s (J_s A⁻¹) (n solves,
+/// symmetrized) into `out.a_bar_inv`, from what [`support_quantities`] wrote for the same
+/// `js` and factor. O(n² m_s): for analysis.
+pub fn explicit_projections<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, js: &Matrix<f64, Dyn, Dyn, S>, out: &mut SupportDynamics) {
+    let n = out.n;
+    out.support.nullspace.fill_with_identity();
+    gemm_small(&mut out.support.nullspace, -1.0, &out.support.jbar, js, 1.0);
     out.a_bar_inv.fill_with_identity();
     for c in 0..n {
-        let col = &mut out.a_bar_inv.as_mut_slice()[c * n..(c + 1) * n];
-        factor.solve(col);
+        factor.solve(&mut out.a_bar_inv.as_mut_slice()[c * n..(c + 1) * n]);
     }
-    gemm_small(&mut out.tmp, 1.0, js, &out.a_bar_inv, 0.0);
-    gemm_small(&mut out.a_bar_inv, -1.0, &out.support.jbar, &out.tmp, 1.0);
+    gemm_small(&mut out.a_bar_inv, -1.0, &out.support.jbar, &out.ainv_jst.transpose(), 1.0);
     for i in 0..n {
         for j in 0..i {
             let s = 0.5 * (out.a_bar_inv[(i, j)] + out.a_bar_inv[(j, i)]);
@@ -90,32 +127,31 @@ pub fn support_dynamics<S: Storage<f64, Dyn, Dyn>>(
             out.a_bar_inv[(j, i)] = s;
         }
     }
-    let hsv = nalgebra::DVectorView::from_slice(hs, ms);
-    out.lambda_h.gemv(1.0, &out.support.lambda, &hsv, 0.0);
-    out.qdd_support.gemv(-1.0, &out.support.jbar, &hsv, 0.0);
-    Ok(())
 }
 
 /// The reaction forces f_s = J̄_sᵀ (τ − b − g) + Λ_s J̇_s q̇ (m_s; the robot on its
-/// supports) of the generalized force `tau` (n). Reads what [`support_dynamics`] wrote;
-/// `work` (n) is scratch.
-pub fn reaction_forces(sd: &SupportDynamics, tau: &[f64], b: &[f64], g: &[f64], work: &mut DVector<f64>, out: &mut DVector<f64>) -> Result<()> {
+/// supports) of the generalized force `tau` (n), `bg` = b + g (n). Reads what
+/// [`support_quantities`] wrote.
+pub fn reaction_forces(sd: &SupportDynamics, tau: &[f64], bg: &[f64], out: &mut DVector<f64>) -> Result<()> {
     let n = sd.n;
     check_vector("tau", tau, n)?;
-    for k in 0..n {
-        work[k] = tau[k] - b[k] - g[k];
+    check_vector("b + g", bg, n)?;
+    for (r, o) in out.iter_mut().enumerate() {
+        let col = &sd.support.jbar.as_slice()[r * n..(r + 1) * n];
+        *o = sd.lambda_h[r] + col.iter().zip(tau.iter().zip(bg)).map(|(j, (t, x))| j * (t - x)).sum::<f64>();
     }
-    out.gemv_tr(1.0, &sd.support.jbar, work, 0.0);
-    *out += &sd.lambda_h;
     Ok(())
 }
 
 /// The support-consistent Λ*⁻¹ = J Ā⁻¹ Jᵀ, Λ* (with the regularization), J̄* = Ā⁻¹ Jᵀ Λ*,
-/// μ* and p* of a task `j` (m × n, J̇q̇ `jdot_v`). Reads what [`support_dynamics`] wrote.
-/// Writes `out.lambda_inv`, `lambda`, `jbar`, `mu`, `p`, `status`; `out.y` holds J Ā⁻¹
-/// (m × n) afterwards. For a task of a hierarchy pass J_{k|p} = J_k N*_{p(k)} as `j` and
-/// compute its force from (F*, q̈_free) as the whole-body controller does.
+/// μ* and p* of a task `j` (m × n, J̇q̇ `jdot_v`). Reads the factor and what
+/// [`support_quantities`] wrote. Writes `out.lambda_inv`, `lambda`, `jbar`, `mu`, `p`,
+/// `status`; `out.y` holds J Ā⁻¹ (m × n) afterwards. For a task of a hierarchy pass
+/// J_{k|p} = J_k N*_{p(k)} as `j` and compute its force from (F*, q̈_free) as the
+/// whole-body controller does.
+#[allow(clippy::too_many_arguments)]
 pub fn contact_consistent_task<S: Storage<f64, Dyn, Dyn>>(
+    factor: &AFactor,
     sd: &SupportDynamics,
     j: &Matrix<f64, Dyn, Dyn, S>,
     jdot_v: &[f64],
@@ -124,7 +160,7 @@ pub fn contact_consistent_task<S: Storage<f64, Dyn, Dyn>>(
     reg: Regularization,
     out: &mut TaskDynamics,
 ) -> Result<Regularized> {
-    let st = constrained_inertia(sd, j, reg, out)?;
+    let st = constrained_inertia(factor, sd, j, reg, out)?;
     let (m, n) = (out.m, out.n);
     check_vector("J̇q̇", jdot_v, m)?;
     check_vector("b", b, n)?;
@@ -154,37 +190,52 @@ pub fn contact_consistent_task<S: Storage<f64, Dyn, Dyn>>(
 }
 
 /// Λ*⁻¹ = J Ā⁻¹ Jᵀ, Λ*, J̄* = Ā⁻¹ Jᵀ Λ* of the task `j` (m × n); `out.y` = J Ā⁻¹.
+///
+/// Thin (no n × n product): Y = J L⁻¹ and Z = A⁻¹ Jᵀ = (Y D⁻¹ L⁻ᵀ)ᵀ through the factor,
+/// X = Ā⁻¹ Jᵀ = Z − J̄_s Pᵀ with P = J G_s (m × m_s), Λ*⁻¹ = J X (symmetrized),
+/// J̄* = X Λ*. Cost O(m (Σ depth + n m_s + n m)). Reads the factor and what
+/// [`support_quantities`] wrote.
 pub fn constrained_inertia<S: Storage<f64, Dyn, Dyn>>(
+    factor: &AFactor,
     sd: &SupportDynamics,
     j: &Matrix<f64, Dyn, Dyn, S>,
     reg: Regularization,
     out: &mut TaskDynamics,
 ) -> Result<Regularized> {
-    let (m, n) = (out.m, out.n);
-    if j.nrows() != m || j.ncols() != n || n != sd.n {
+    let (m, n, ms) = (out.m, out.n, sd.ms);
+    if j.nrows() != m || j.ncols() != n || n != sd.n || factor.n() != n {
         return Err(Error::shape("task Jacobian", format!("({m}, {})", sd.n), format!("({}, {})", j.nrows(), j.ncols())));
     }
-    gemm_small(&mut out.y, 1.0, j, &sd.a_bar_inv, 0.0);
-    // Λ*⁻¹ = (J Ā⁻¹) Jᵀ
+    // out.y: J → Y = J L⁻¹ (J A⁻¹ Jᵀ in out.lambda_inv, unused) → J A⁻¹; out.jbar = Z
+    out.y.copy_from(j);
+    factor.j_ainv_jt(out.y.as_mut_slice(), m, out.lambda_inv.as_mut_slice());
+    factor.y_to_j_ainv(out.y.as_mut_slice(), m);
+    out.jbar.tr_copy_from(&out.y);
+    // X = Z − J̄_s Pᵀ, P[c, r] = J[c, :] G_s[:, r]
+    for r in 0..ms {
+        let (g, jbs) = (sd.ainv_jst.column(r), sd.support.jbar.column(r));
+        for c in 0..m {
+            let pcr = j.row(c).tr_dot(&g);
+            out.jbar.column_mut(c).axpy(-pcr, &jbs, 1.0);
+        }
+    }
+    // Λ*⁻¹ = J X, symmetric up to round-off: its two triangles averaged; out.y = Xᵀ
     for r in 0..m {
         for c in 0..=r {
-            let mut s = 0.0;
-            for k in 0..n {
-                s += out.y[(r, k)] * j[(c, k)];
-            }
+            let s = 0.5 * (j.row(r).tr_dot(&out.jbar.column(c)) + j.row(c).tr_dot(&out.jbar.column(r)));
             out.lambda_inv[(r, c)] = s;
             out.lambda_inv[(c, r)] = s;
         }
     }
+    out.y.tr_copy_from(&out.jbar);
     let st = invert_lambda(reg, out)?;
-    // J̄* = (J Ā⁻¹)ᵀ Λ*
-    for k in 0..n {
-        for c in 0..m {
-            let mut s = 0.0;
-            for r in 0..m {
-                s += out.y[(r, k)] * out.lambda[(r, c)];
-            }
-            out.jbar[(k, c)] = s;
+    // J̄* = X Λ* = (J Ā⁻¹)ᵀ Λ*
+    let xt = out.y.as_slice();
+    for c in 0..m {
+        let lc = &out.lambda.as_slice()[c * m..(c + 1) * m];
+        for (k, o) in out.jbar.as_mut_slice()[c * n..(c + 1) * n].iter_mut().enumerate() {
+            let xk = &xt[k * m..(k + 1) * m];
+            *o = (0..m).map(|r| xk[r] * lc[r]).sum();
         }
     }
     Ok(st)
@@ -194,7 +245,8 @@ pub fn constrained_inertia<S: Storage<f64, Dyn, Dyn>>(
 /// the six base dofs), the support-consistent task Jacobian of Park & Khatib (2006) and
 /// Sentis (2007): Γ = J*ᵀ F is the actuator torque that acts as Jᵀ F on the supported
 /// robot. Φ*⁺ by a symmetric eigendecomposition keeping its n − m_s largest eigenvalues
-/// (its rank when the supports hold the base). Allocates: for analysis, not for a tick.
+/// (its rank when the supports hold the base). Reads Ā⁻¹ as [`support_dynamics`] wrote it.
+/// Allocates: for analysis, not for a tick.
 pub fn support_consistent_jacobian<S: Storage<f64, Dyn, Dyn>>(sd: &SupportDynamics, j: &Matrix<f64, Dyn, Dyn, S>) -> Result<DMatrix<f64>> {
     let n = sd.n;
     if n <= 6 || j.ncols() != n {
