@@ -10,7 +10,7 @@ mod common;
 
 use common::{legged_tree, random_tree_with, random_v, step, TreeOptions};
 use nalgebra::{DMatrix, DVector};
-use opspace::control::{Contact, ContactKind, Controller, FrameTask, Posture, WholeBodyController, WholeBodyTask};
+use opspace::control::{ComTask, Contact, ContactKind, Controller, FrameTask, Posture, WholeBodyController, WholeBodyTask};
 use opspace::dynamics;
 use opspace::kinematics::{self, Expressed};
 use opspace::rng::Rng;
@@ -249,4 +249,101 @@ fn whole_body_torque_gives_the_task_acceleration_the_predicted_forces_and_ignore
         checked += 1;
     }
     assert!(checked > 15, "only {checked} trees checked");
+}
+
+/// (J, J̇q̇, F*) of a whole-body task after the last tick.
+fn task_parts(t: &WholeBodyTask) -> (&DMatrix<f64>, &DVector<f64>, &DVector<f64>) {
+    match t {
+        WholeBodyTask::Frame(k) => (&k.j, &k.jdot_v, &k.fstar),
+        WholeBodyTask::Com(k) => (&k.j, &k.jdot_v, &k.fstar),
+    }
+}
+
+/// Three strict priorities (a foot, the centre of mass, another foot) over one support: the
+/// controller's thin hierarchy (no n × n matrix) against the dense projectors written out
+/// (A⁻¹ by a dense inverse, Ā⁻¹ = N_s A⁻¹, N* = Π(I − J̄* J_{k|p}), J_{k|p} = J_k N*), and
+/// every task's acceleration in the constrained forward dynamics (KKT) equal to its F*.
+#[test]
+fn three_task_hierarchy_matches_the_dense_projectors_and_every_task_gets_its_acceleration() {
+    let mut checked = 0;
+    for seed in 0..SEEDS {
+        let m = legged_tree(seed);
+        if m.frame_id("foot2").is_err() {
+            continue;
+        }
+        let mut rng = Rng::new(1700 + seed);
+        let q = m.random_configuration(seed);
+        let v = random_v(&m, &mut rng);
+        let c = Contact::new(&m, "foot0", ContactKind::Surface { size: None }, 1e3, None).unwrap();
+        let t1 = FrameTask::position(&m, "foot1", Vec3::zeros()).unwrap().with_goal(&[0.1, 0.2, 0.3]).unwrap();
+        let com = ComTask::new(&m, &[0, 2]).unwrap().with_goal(&[0.0, 0.4]).unwrap();
+        let t2 = FrameTask::position(&m, "foot2", Vec3::zeros()).unwrap().with_goal(&[-0.2, 0.1, 0.2]).unwrap();
+        let Ok(w) = WholeBodyController::new(m.clone(), vec![c]) else { continue };
+        let Ok(w) = w.with_task(WholeBodyTask::Frame(t1)).and_then(|w| w.with_task(WholeBodyTask::Com(com))).and_then(|w| w.with_task(WholeBodyTask::Frame(t2))) else {
+            continue; // fewer free dofs than task rows
+        };
+        let qd = m.random_configuration(seed + 7);
+        let mut w = w.with_posture(Posture::new(&qd, 30.0, 8.0).unwrap()).unwrap();
+        w.distribution.margins.min_normal_fraction = -1e9;
+        let mut gamma = vec![0.0; m.nv];
+        if w.torque(0.0, &q, &v, &mut gamma).is_err() {
+            continue; // a singular task on this tree
+        }
+        let n = m.nv;
+        let mut d = Data::new(&m);
+        kinematics::forward_kinematics_with_velocity(&m, &mut d, &q, &v).unwrap();
+        dynamics::crba(&m, &mut d, &q).unwrap();
+        let a = d.dynamics.mass_matrix.clone();
+        dynamics::rnea(&m, &mut d, &q, &v, &vec![0.0; n], None).unwrap();
+        let bg = d.dynamics.tau.clone();
+        let ea = a.clone().symmetric_eigen().eigenvalues;
+        if !(ea.min() > 0.0) || ea.max() / ea.min() > 1e8 {
+            continue; // a nearly massless subtree: no identity survives the round-off
+        }
+        let ainv = a.clone().try_inverse().unwrap();
+        let (js, hs) = (&w.js, &w.hs);
+        let ls_inv = js * &ainv * js.transpose();
+        let es = ls_inv.clone().symmetric_eigen().eigenvalues;
+        if !(es.min() > 0.0) || es.max() / es.min() > 1e8 {
+            continue;
+        }
+        let jbar_s = &ainv * js.transpose() * ls_inv.try_inverse().unwrap();
+        let abar = (DMatrix::identity(n, n) - &jbar_s * js) * &ainv;
+        let (mut nstar, mut tau) = (DMatrix::identity(n, n), DVector::zeros(n));
+        let mut well = true;
+        for (k, task) in w.tasks.iter().enumerate() {
+            let (j, h, fstar) = task_parts(task);
+            let jp = j * &nstar;
+            let li = &jp * &abar * jp.transpose();
+            let ev = li.clone().symmetric_eigen().eigenvalues;
+            if !(ev.min() > 0.0) || ev.max() / ev.min() > 1e6 {
+                well = false; // a task (nearly) held by the supports and the tasks above
+                break;
+            }
+            let lambda = li.try_inverse().unwrap();
+            let qdd_free = &abar * (&tau - &bg) - &jbar_s * hs;
+            let f = &lambda * (fstar - h - j * qdd_free);
+            tau += jp.transpose() * f;
+            let scale = 1.0 + lambda.abs().max();
+            close(w.levels[k].jp.as_slice(), jp.as_slice(), 1e-8, &format!("seed {seed}: J_{{{k}|p}}"));
+            close(w.levels[k].dynamics.lambda.as_slice(), lambda.as_slice(), 1e-7 * scale, &format!("seed {seed}: Λ*_{k}"));
+            nstar -= &abar * jp.transpose() * &lambda * &jp;
+        }
+        if !well {
+            continue;
+        }
+        let mut qdd0 = DVector::zeros(n);
+        let p = Posture::new(&qd, 30.0, 8.0).unwrap();
+        p.acceleration(&m, 0.0, &q, &v, &mut opspace::control::opspace_controller::PostureWork::new(n, m.nq), &mut qdd0).unwrap();
+        tau += nstar.transpose() * (&bg + &a * qdd0);
+        close(w.task_nullspace().as_slice(), nstar.as_slice(), 1e-7, &format!("seed {seed}: N*"));
+        close(w.tau.as_slice(), tau.as_slice(), 1e-7, &format!("seed {seed}: τ"));
+        let (qdd, _) = constrained_forward_dynamics(&a, &bg, js, hs, &gamma);
+        for (k, task) in w.tasks.iter().enumerate() {
+            let (j, h, fstar) = task_parts(task);
+            close((j * &qdd + h).as_slice(), fstar.as_slice(), 1e-6, &format!("seed {seed}: ẍ_{k} = F*_{k}"));
+        }
+        checked += 1;
+    }
+    assert!(checked > 40, "only {checked} trees checked");
 }
