@@ -234,15 +234,13 @@ impl WholeBodyController {
             // J_{k|p} = J_k N*_{k−1} = J_k − Σ_{i<k} (J_k J̄*_i) J_{i|p}
             lv.jp.copy_from(j);
             for up in done.iter() {
-                for s in 0..up.jp.nrows() {
-                    let jbar_s = up.dynamics.jbar.column(s);
-                    for r in 0..lv.jp.nrows() {
-                        let c = j.row(r).tr_dot(&jbar_s);
-                        let (mk, mi) = (lv.jp.nrows(), up.jp.nrows());
-                        let (dst, src) = (lv.jp.as_mut_slice(), up.jp.as_slice());
-                        for i in 0..n {
-                            dst[r + i * mk] -= c * src[s + i * mi];
-                        }
+                let (mk, mi) = (lv.jp.nrows(), up.jp.nrows());
+                for s in 0..mi {
+                    let jbar_s = &up.dynamics.jbar.as_slice()[s * n..(s + 1) * n];
+                    for r in 0..mk {
+                        let c: f64 = j.as_slice()[r..].iter().step_by(mk).zip(jbar_s).map(|(a, b)| a * b).sum();
+                        let src = up.jp.as_slice()[s..].iter().step_by(mi);
+                        lv.jp.as_mut_slice()[r..].iter_mut().step_by(mk).zip(src).for_each(|(d, x)| *d -= c * x);
                     }
                 }
             }

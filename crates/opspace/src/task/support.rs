@@ -79,11 +79,7 @@ pub fn support_quantities<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, js: &Matr
     let ws = &mut sd.nullspace.as_mut_slice()[..ms * n];
     ws.copy_from_slice(sd.y.as_slice());
     factor.y_to_j_ainv(ws, ms);
-    for r in 0..ms {
-        for k in 0..n {
-            out.ainv_jst[(k, r)] = ws[r + k * ms];
-        }
-    }
+    transpose_into(ws, ms, out.ainv_jst.as_mut_slice());
     gemm_small(&mut sd.jbar, 1.0, &out.ainv_jst, &sd.lambda, 0.0);
     let hsv = nalgebra::DVectorView::from_slice(hs, ms);
     out.lambda_h.gemv(1.0, &sd.lambda, &hsv, 0.0);
@@ -150,10 +146,10 @@ pub fn reaction_forces(sd: &SupportDynamics, tau: &[f64], bg: &[f64], out: &mut 
 /// J_{k|p} = J_k N*_{p(k)} as `j` and compute its force from (F*, q̈_free) as the
 /// whole-body controller does.
 #[allow(clippy::too_many_arguments)]
-pub fn contact_consistent_task<S: Storage<f64, Dyn, Dyn>>(
+pub fn contact_consistent_task(
     factor: &AFactor,
     sd: &SupportDynamics,
-    j: &Matrix<f64, Dyn, Dyn, S>,
+    j: &DMatrix<f64>,
     jdot_v: &[f64],
     b: &[f64],
     g: &[f64],
@@ -195,50 +191,59 @@ pub fn contact_consistent_task<S: Storage<f64, Dyn, Dyn>>(
 /// X = Ā⁻¹ Jᵀ = Z − J̄_s Pᵀ with P = J G_s (m × m_s), Λ*⁻¹ = J X (symmetrized),
 /// J̄* = X Λ*. Cost O(m (Σ depth + n m_s + n m)). Reads the factor and what
 /// [`support_quantities`] wrote.
-pub fn constrained_inertia<S: Storage<f64, Dyn, Dyn>>(
-    factor: &AFactor,
-    sd: &SupportDynamics,
-    j: &Matrix<f64, Dyn, Dyn, S>,
-    reg: Regularization,
-    out: &mut TaskDynamics,
-) -> Result<Regularized> {
+pub fn constrained_inertia(factor: &AFactor, sd: &SupportDynamics, j: &DMatrix<f64>, reg: Regularization, out: &mut TaskDynamics) -> Result<Regularized> {
     let (m, n, ms) = (out.m, out.n, sd.ms);
     if j.nrows() != m || j.ncols() != n || n != sd.n || factor.n() != n {
         return Err(Error::shape("task Jacobian", format!("({m}, {})", sd.n), format!("({}, {})", j.nrows(), j.ncols())));
+    }
+    if ms > n {
+        return Err(Error::invalid("supports", format!("{ms} support rows on {n} dofs")));
     }
     // out.y: J → Y = J L⁻¹ (J A⁻¹ Jᵀ in out.lambda_inv, unused) → J A⁻¹; out.jbar = Z
     out.y.copy_from(j);
     factor.j_ainv_jt(out.y.as_mut_slice(), m, out.lambda_inv.as_mut_slice());
     factor.y_to_j_ainv(out.y.as_mut_slice(), m);
-    out.jbar.tr_copy_from(&out.y);
-    // X = Z − J̄_s Pᵀ, P[c, r] = J[c, :] G_s[:, r]
+    let (jv, y, x) = (j.as_slice(), out.y.as_mut_slice(), out.jbar.as_mut_slice());
+    transpose_into(y, m, x);
+    // X = Z − J̄_s Pᵀ, P[c, r] = J[c, :] G_s[:, r] (J row c: stride m)
     for r in 0..ms {
-        let (g, jbs) = (sd.ainv_jst.column(r), sd.support.jbar.column(r));
+        let g = &sd.ainv_jst.as_slice()[r * n..(r + 1) * n];
+        let jbs = &sd.support.jbar.as_slice()[r * n..(r + 1) * n];
         for c in 0..m {
-            let pcr = j.row(c).tr_dot(&g);
-            out.jbar.column_mut(c).axpy(-pcr, &jbs, 1.0);
+            let pcr: f64 = jv[c..].iter().step_by(m).zip(g).map(|(a, b)| a * b).sum();
+            x[c * n..(c + 1) * n].iter_mut().zip(jbs).for_each(|(xk, sk)| *xk -= pcr * sk);
         }
     }
     // Λ*⁻¹ = J X, symmetric up to round-off: its two triangles averaged; out.y = Xᵀ
+    let dot = |r: usize, c: usize| -> f64 { jv[r..].iter().step_by(m).zip(&x[c * n..(c + 1) * n]).map(|(a, b)| a * b).sum() };
     for r in 0..m {
         for c in 0..=r {
-            let s = 0.5 * (j.row(r).tr_dot(&out.jbar.column(c)) + j.row(c).tr_dot(&out.jbar.column(r)));
+            let s = 0.5 * (dot(r, c) + dot(c, r));
             out.lambda_inv[(r, c)] = s;
             out.lambda_inv[(c, r)] = s;
         }
     }
-    out.y.tr_copy_from(&out.jbar);
+    transpose_into(x, n, y);
     let st = invert_lambda(reg, out)?;
     // J̄* = X Λ* = (J Ā⁻¹)ᵀ Λ*
     let xt = out.y.as_slice();
     for c in 0..m {
         let lc = &out.lambda.as_slice()[c * m..(c + 1) * m];
         for (k, o) in out.jbar.as_mut_slice()[c * n..(c + 1) * n].iter_mut().enumerate() {
-            let xk = &xt[k * m..(k + 1) * m];
-            *o = (0..m).map(|r| xk[r] * lc[r]).sum();
+            *o = xt[k * m..(k + 1) * m].iter().zip(lc).map(|(a, b)| a * b).sum();
         }
     }
     Ok(st)
+}
+
+/// `out` ← the transpose of `a` (column-major with `rows` rows; `out` as long as `a`).
+fn transpose_into(a: &[f64], rows: usize, out: &mut [f64]) {
+    let cols = a.len() / rows;
+    for (c, col) in a.chunks_exact(rows).enumerate() {
+        for (r, &v) in col.iter().enumerate() {
+            out[c + r * cols] = v;
+        }
+    }
 }
 
 /// J* = J \overline{U N_s} = J Ā⁻¹ Uᵀ Φ*⁺ (m × (n − 6)), Φ* = U Ā⁻¹ Uᵀ (U: the joints after
