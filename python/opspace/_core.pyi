@@ -239,9 +239,11 @@ class Robot:
         regularization: Optional[str] = None,
         threshold: float = ...,
         k: float = ...,
+        lower: float = ...,
     ) -> OpspaceDynamics:
-        """Λ, μ, p, J̄, N of a frame task (6-D) or a Jacobian task (m, nv); regularization None, "damped" or "truncated". Batchable.
-        Defaults of threshold and k: ``defaults()["regularization"]``."""
+        """Λ, μ, p, J̄, N of a frame task (6-D) or a Jacobian task (m, nv); regularization None, "blended", "damped" or "truncated"
+        (thresholds: ratios of eigenvalues of the unit-equilibrated Λ⁻¹). Batchable.
+        Defaults of threshold, k and lower: ``defaults()["regularization"]``."""
 
     # ---- task coordinates (task.rs), singularities (linalg.rs), inverse kinematics (ik.rs)
     def task_coordinates(
@@ -331,6 +333,12 @@ class OpspaceDynamics:
     @property
     def regularized(self) -> Union[bool, npt.NDArray[np.bool_]]:
         """Whether the singularity treatment changed Λ (a bool, or an array for a batch)."""
+    @property
+    def singular(self) -> Union[int, npt.NDArray[np.int64]]:
+        """The number of singular directions (ratio below the threshold; an int, or an array for a batch)."""
+    @property
+    def singular_directions(self) -> Union[_Array, List[_Array]]:
+        """(singular, m) unit vectors in task coordinates by increasing ratio (a list for a batch)."""
 
 @final
 class IkResult:
@@ -399,6 +407,8 @@ class Controller:
         """(x, x_d) (task_dim,) each at the last ``torque`` call."""
     def sense_contacts(self, forces: _ArrayLike) -> None:
         """Gives the measured contact forces (ncontacts, 3), world axes, on the robot."""
+    def singularity(self) -> List[Dict[str, Any]]:
+        """Per task at the last ``torque`` call: task, applied, singular, dropped, min_ratio, directions (singular, m), ratios, weights."""
 
 @final
 class WholeBodyController(Controller):

@@ -48,8 +48,11 @@ class Task(_args.Typed):
     ``orientation_trajectory`` for the orientation. ``law``: "goal",
     "tracking" or "velocity_saturation" (``v_max``, ``w_max``); gains ``kp``,
     ``kv`` (the rotation rows' ``kp_rot``, ``kv_rot`` default to them);
-    ``regularization`` of Λ near singularities (None, "damped", "truncated")
-    with ``threshold`` and ``k``."""
+    ``regularization`` of Λ near singularities: "blended" (the default: a direction whose
+    eigenvalue ratio μ/μ_max of the equilibrated Λ⁻¹ falls below ``threshold`` leaves the
+    task smoothly, gone at ``lower``, and is handed to the posture), "damped" (``threshold``,
+    ``k``), "truncated" (``threshold``) or None (exact Λ; SingularityError at a singularity).
+    ``Controller.singularity()`` reports the singular directions."""
 
     frame: Union[str, int]
     rows: Tuple[int, ...] = _T["rows"]
@@ -66,9 +69,10 @@ class Task(_args.Typed):
     v_max: Optional[float] = None
     w_max: Optional[float] = None
     point: Optional[Tuple[float, float, float]] = None
-    regularization: Optional[str] = None
+    regularization: Optional[str] = _R["kind"]
     threshold: float = _R["threshold"]
     k: float = _R["k"]
+    lower: float = _R["lower"]
 
     def __post_init__(self):
         _args.one_of(self, "frame", (str, int), "a frame name (str) or index (int)", optional=False)
@@ -84,7 +88,7 @@ class Task(_args.Typed):
         _args.array(self, "orientation_goal", shape=(3, 3), ndim=2)
         _args.one_of(self, "trajectory", Trajectory, "an opspace Trajectory")
         _args.one_of(self, "orientation_trajectory", OrientationTrajectory, "an opspace OrientationTrajectory")
-        for name in ("kp", "kv", "threshold", "k"):
+        for name in ("kp", "kv", "threshold", "k", "lower"):
             _args.real(self, name)
         for name in ("kp_rot", "kv_rot"):
             _args.real(self, name, optional=True)

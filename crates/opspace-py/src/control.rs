@@ -77,6 +77,30 @@ impl PyController {
         self.inner.lock().map_err(|_| invalid("controller: poisoned lock".into()))?.sense_contacts(&f);
         Ok(())
     }
+    /// What the singularity treatment did to each task at the last ``torque`` call: a list
+    /// of dicts (task, applied, singular: the number of singular directions, dropped,
+    /// min_ratio, directions: (singular, m) unit vectors in task coordinates by increasing
+    /// ratio, ratios, weights: the fraction of each direction's inertia the task kept, the
+    /// rest went to the nullspace). Empty for controllers without operational-space tasks.
+    fn singularity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let reports = self.inner.lock().map_err(|_| invalid("controller: poisoned lock".into()))?.singularity();
+        let out = PyList::empty(py);
+        for r in reports {
+            let d = pyo3::types::PyDict::new(py);
+            d.set_item("task", r.task)?;
+            d.set_item("applied", r.status.applied)?;
+            d.set_item("singular", r.status.singular)?;
+            d.set_item("dropped", r.status.dropped)?;
+            d.set_item("min_ratio", r.status.min_ratio)?;
+            let m = r.directions.first().map_or(0, |u| u.len());
+            let flat: Vec<f64> = r.directions.concat();
+            d.set_item("directions", numpy::PyArray1::from_vec(py, flat).reshape([r.directions.len(), m])?)?;
+            d.set_item("ratios", PyArray1::from_vec(py, r.ratios))?;
+            d.set_item("weights", PyArray1::from_vec(py, r.weights))?;
+            out.append(d)?;
+        }
+        Ok(out)
+    }
     fn __repr__(&self) -> String {
         format!("<opspace.Controller {}>", self.kind)
     }
@@ -154,7 +178,7 @@ pub(crate) fn frame_task(model: &Model, task: &Bound<'_, PyAny>) -> PyResult<Fra
     };
     t = t.with_law(law).py()?;
     let reg: Option<String> = field(task, T, "regularization")?.map(|r| r.extract()).transpose()?;
-    let reg = regularization(reg.as_deref(), float_field(task, T, "threshold")?, float_field(task, T, "k")?)?;
+    let reg = regularization(reg.as_deref(), float_field(task, T, "threshold")?, float_field(task, T, "lower")?, float_field(task, T, "k")?)?;
     t.with_regularization(reg).py()
 }
 

@@ -44,11 +44,24 @@ fn class_name(e: &opspace::Error) -> &'static str {
 /// Builds the Python exception of a core error (with an optional prefix such as
 /// the batch item).
 pub fn to_pyerr(e: &opspace::Error, prefix: Option<String>) -> PyErr {
+    let text = python_text(e);
     let msg = match prefix {
-        Some(p) => format!("{p}: {e}"),
-        None => e.to_string(),
+        Some(p) => format!("{p}: {text}"),
+        None => text,
     };
     error_of_class(class_name(e), msg)
+}
+
+/// The message of a core error for a Python user: a singular task names the Python
+/// argument that treats it (the core's message names the treatments language-neutrally).
+fn python_text(e: &opspace::Error) -> String {
+    use opspace::task::dynamics::SINGULAR_TASK;
+    match e {
+        opspace::Error::Singular(m) if m.starts_with(SINGULAR_TASK) => {
+            format!("singular: {SINGULAR_TASK}; pass regularization=\"blended\" (the default of control.task), \"damped\" or \"truncated\"")
+        }
+        _ => e.to_string(),
+    }
 }
 
 /// Builds an exception of the named class of `opspace._errors`.
@@ -399,8 +412,84 @@ pub fn frame_arg_cached(model: &Model, frame: &Bound<'_, PyAny>, cache: &mut Fra
         model.check_frame(i).py()?;
         return Ok(i);
     }
+    if let Some(i) = python_index(frame) {
+        // an integer out of usize's range: negative or huge
+        let count = model.frames.len();
+        return Err(error_of_class("FrameError", format!("frame index {i} out of range (the model has {count} frames: 0 to {})", count.saturating_sub(1))));
+    }
     let got = frame.get_type().name().map(|n| n.to_string()).unwrap_or_default();
     Err(error_of_class("InvalidArgumentError", format!("frame: expected a frame name (str) or index (int), got a {got}")))
+}
+
+/// `operator.index(obj)` (a Python int, a numpy integer; not a float), or None.
+fn python_index<'py>(obj: &Bound<'py, PyAny>) -> Option<Bound<'py, pyo3::types::PyInt>> {
+    let py = obj.py();
+    let op = py.import("operator").ok()?;
+    op.call_method1("index", (obj,)).ok()?.cast_into::<pyo3::types::PyInt>().ok()
+}
+
+/// A non-negative integer argument `name` at most `max`: a Python int or a numpy integer, not
+/// a bool. Negative or too large: InvalidArgumentError naming the argument and the accepted
+/// range (never OverflowError, and never a wrap-around); not an integer: TypeError.
+pub fn uint_arg(name: &str, obj: &Bound<'_, PyAny>, max: u64) -> PyResult<u64> {
+    if obj.is_instance_of::<pyo3::types::PyBool>() || obj.get_type().name().is_ok_and(|n| n == "bool" || n == "bool_") {
+        return Err(invalid(format!("{name}: expected an integer in [0, {max}], got a bool ({})", obj.repr()?)));
+    }
+    let Some(i) = python_index(obj) else {
+        let got = obj.get_type().name().map(|n| n.to_string()).unwrap_or_default();
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!("{name}: expected an integer, got a {got}")));
+    };
+    match i.extract::<u64>() {
+        Ok(v) if v <= max => Ok(v),
+        _ => Err(invalid(format!("{name}: expected an integer in [0, {max}], got {i}"))),
+    }
+}
+
+/// The name and the largest accepted value of a non-negative integer argument ([`UInt`]).
+pub trait IntArg {
+    const NAME: &'static str;
+    const MAX: u64;
+}
+
+/// A non-negative integer argument of a binding's signature, read by [`uint_arg`] with the
+/// name and range of `A` (pyo3 itself would raise OverflowError for -1 or 2**64).
+pub struct UInt<A>(pub u64, std::marker::PhantomData<A>);
+
+impl<A> UInt<A> {
+    pub const fn new(v: u64) -> Self {
+        UInt(v, std::marker::PhantomData)
+    }
+    /// The value as a usize (every `MAX` below fits in one on 64-bit targets).
+    pub fn get(&self) -> usize {
+        self.0 as usize
+    }
+}
+
+impl<'a, 'py, A: IntArg> FromPyObject<'a, 'py> for UInt<A> {
+    type Error = PyErr;
+    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        uint_arg(A::NAME, &obj, A::MAX).map(UInt::new)
+    }
+}
+
+macro_rules! int_args {
+    ($($(#[$doc:meta])* $t:ident = $name:literal, $max:expr;)*) => {
+        $($(#[$doc])* pub enum $t {}
+        impl IntArg for $t {
+            const NAME: &'static str = $name;
+            const MAX: u64 = $max;
+        })*
+    };
+}
+
+int_args! {
+    /// A random seed (any 64-bit value).
+    Seed = "seed", u64::MAX;
+    /// A number of configurations (the largest array length numpy allows).
+    Count = "n", isize::MAX as u64;
+    /// IK restarts and iterations.
+    Restarts = "restarts", u32::MAX as u64;
+    MaxIterations = "max_iterations", u32::MAX as u64;
 }
 
 /// A fixed-size float vector argument (e.g. a point), checked for shape and finiteness.

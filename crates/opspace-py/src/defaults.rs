@@ -18,10 +18,14 @@ pub const TASK_KV: f64 = 20.0;
 pub const TASK_LAW: &str = "goal";
 /// The position rows of a frame task (world x, y, z).
 pub const TASK_ROWS: [usize; 3] = [0, 1, 2];
-/// Singularity treatment of Λ: the threshold on the smallest eigenvalue of Λ⁻¹
-/// and the damping k of "damped".
-pub const REGULARIZATION_THRESHOLD: f64 = 1e-6;
-pub const REGULARIZATION_K: f64 = 1e-3;
+/// Singularity treatment of Λ (the core's, `opspace::task::dynamics`): the default kind of a
+/// control task (the core's `Regularization::default()`, the blend), the ratio threshold at
+/// which a treatment engages (the blend's upper end), the blend's lower end and the damping
+/// k of "damped" (relative to the largest eigenvalue).
+pub const REGULARIZATION_KIND: &str = "blended";
+pub const REGULARIZATION_THRESHOLD: f64 = opspace::task::dynamics::BLEND_UPPER;
+pub const REGULARIZATION_LOWER: f64 = opspace::task::dynamics::BLEND_LOWER;
+pub const REGULARIZATION_K: f64 = opspace::task::dynamics::DAMPING_K;
 /// Gains of the posture in the tasks' nullspace.
 pub const POSTURE_KP: f64 = 10.0;
 pub const POSTURE_KV: f64 = 5.0;
@@ -93,7 +97,15 @@ pub fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
             ("rows", pyo3::types::PyTuple::new(py, TASK_ROWS)?.into_any()),
         ])?,
     )?;
-    out.set_item("regularization", group(&[("threshold", f(REGULARIZATION_THRESHOLD)), ("k", f(REGULARIZATION_K))])?)?;
+    out.set_item(
+        "regularization",
+        group(&[
+            ("kind", REGULARIZATION_KIND.into_pyobject(py)?.into_any()),
+            ("threshold", f(REGULARIZATION_THRESHOLD)),
+            ("lower", f(REGULARIZATION_LOWER)),
+            ("k", f(REGULARIZATION_K)),
+        ])?,
+    )?;
     out.set_item("posture", group(&[("kp", f(POSTURE_KP)), ("kv", f(POSTURE_KV))])?)?;
     out.set_item("force", group(&[("kpf", f(FORCE_KPF)), ("kif", f(FORCE_KIF)), ("kvf", f(FORCE_KVF)), ("contact", u(FORCE_CONTACT))])?)?;
     out.set_item("plane", group(&[("stiffness", f(PLANE_STIFFNESS)), ("damping", f(PLANE_DAMPING)), ("friction", f(PLANE_FRICTION))])?)?;

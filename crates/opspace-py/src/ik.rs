@@ -169,9 +169,9 @@ impl PyRobot {
     /// `joint_limit_gain`. Returns an `IkResult`. The options' defaults are the core's
     /// `IkOptions::default()` (see `opspace._core.defaults()`).
     #[pyo3(signature = (
-        target, frame, *, q0=None, rows=None, weights=None, time_budget=defaults::ik().time_budget, restarts=defaults::ik().restarts,
-        seed=defaults::ik().seed, tol_position=defaults::ik().tol_position, tol_rotation=defaults::ik().tol_rotation,
-        max_iterations=defaults::ik().max_iterations, max_step=defaults::ik().max_step, gain=defaults::ik().gain,
+        target, frame, *, q0=None, rows=None, weights=None, time_budget=defaults::ik().time_budget, restarts=UInt::new(defaults::ik().restarts as u64),
+        seed=UInt::new(defaults::ik().seed), tol_position=defaults::ik().tol_position, tol_rotation=defaults::ik().tol_rotation,
+        max_iterations=UInt::new(defaults::ik().max_iterations as u64), max_step=defaults::ik().max_step, gain=defaults::ik().gain,
         error_damping=defaults::ik().error_damping, linear_damping=defaults::ik().linear_damping,
         method="lm", k=None, k_max=None, epsilon=None, W=None, tol=None, q_rest=None,
         posture_gain=defaults::ik().posture_gain, joint_limit_gain=defaults::ik().joint_limit_gain,
@@ -187,11 +187,11 @@ impl PyRobot {
         rows: Option<&Bound<'py, PyAny>>,
         weights: Option<&Bound<'py, PyAny>>,
         time_budget: Option<f64>,
-        restarts: usize,
-        seed: u64,
+        restarts: UInt<Restarts>,
+        seed: UInt<Seed>,
         tol_position: f64,
         tol_rotation: f64,
-        max_iterations: usize,
+        max_iterations: UInt<MaxIterations>,
         max_step: f64,
         gain: f64,
         error_damping: f64,
@@ -238,7 +238,7 @@ impl PyRobot {
         let q_rest = q_rest.map(|r| dyn_vec_arg("q_rest", r)).transpose()?;
         let opts = IkOptions {
             method,
-            max_iterations,
+            max_iterations: max_iterations.get(),
             tol_position,
             tol_rotation,
             max_step,
@@ -251,9 +251,9 @@ impl PyRobot {
             posture_gain,
             joint_limit_gain,
             respect_limits,
-            restarts,
+            restarts: restarts.get(),
             time_budget,
-            seed,
+            seed: seed.0,
             ..IkOptions::default()
         };
         // starts: (nq,) for all, or (N, nq)

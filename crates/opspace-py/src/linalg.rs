@@ -68,7 +68,10 @@ fn rows_arg(rows: &Bound<'_, PyAny>, m: usize) -> PyResult<Vec<RowKind>> {
 fn report_dict<'py>(py: Python<'py>, r: &SingularityReport) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("rank", r.rank)?;
-    d.set_item("full_rank", r.full_rank)?;
+    // full_rank: whether J has the rank of its shape (a question a Python user asks of the
+    // dict); max_rank: that rank, min(m, n)
+    d.set_item("full_rank", r.rank == r.full_rank)?;
+    d.set_item("max_rank", r.full_rank)?;
     d.set_item("singular", r.is_singular())?;
     d.set_item("singular_values", vec_out(py, r.svd.sigma.as_slice()))?;
     d.set_item("tolerance", r.tolerance)?;
@@ -245,10 +248,12 @@ fn condition_number(J: &Bound<'_, PyAny>) -> PyResult<f64> {
 
 /// Singularity analysis of any Jacobian. `rows` says what each row measures:
 /// 'spatial' ([v; ω], 6 rows; the default), 'position', 'orientation', 'other', or a list of
-/// 'vx', 'vy', 'vz', 'wx', 'wy', 'wz', 'other'. Returns a dict: rank, full_rank,
+/// 'vx', 'vy', 'vz', 'wx', 'wy', 'wz', 'other'. Returns a dict: rank, full_rank (a bool),
+/// max_rank (min(m, n)),
 /// singular, singular_values, tolerance, manipulability, condition_number, U, V,
 /// null_motions, lost (list of dicts: sigma, direction, translation, rotation,
-/// other_weight, structural, description) and text.
+/// other_weight, structural, description) and text. `tol`: σ ≤ tol counts as zero
+/// (default √ε·σ_max: below it σ² is lost in J Jᵀ and in Λ⁻¹).
 #[pyfunction]
 #[pyo3(signature = (J, rows=None, tol=None))]
 fn analyze<'py>(py: Python<'py>, J: &Bound<'py, PyAny>, rows: Option<&Bound<'py, PyAny>>, tol: Option<f64>) -> PyResult<Bound<'py, PyDict>> {
@@ -372,7 +377,8 @@ impl PyRobot {
     /// `point`): rank, singular values and directions, manipulability, condition
     /// number and the lost task directions named in translation/rotation terms (see
     /// `opspace.linalg.analyze` for the fields). `tol`: σ ≤ tol counts as zero
-    /// (default max(m, n)·ε·σ_max). A dict, or a list of dicts for a batch.
+    /// (default √ε·σ_max: below it σ² is lost in J Jᵀ and in the task's Λ⁻¹). A dict,
+    /// or a list of dicts for a batch.
     #[pyo3(signature = (q, frame, task="pose", tol=None, point=None))]
     fn singularity_analysis<'py>(
         &mut self,

@@ -1,6 +1,6 @@
 //! The `Robot` class: construction, model facts and configurations (kinematics in `kinematics.rs`).
 
-use crate::convert::{error_of_class, frame_arg_cached, input, FrameCache, matrix_arg, prepare, run, vec_arg, PyResultExt};
+use crate::convert::{error_of_class, frame_arg_cached, input, Count, FrameCache, matrix_arg, prepare, run, vec_arg, PyResultExt, Seed, UInt};
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
 use opspace::model::{FrameKind, Geometry};
 use opspace::spatial::{Transform, Vec3};
@@ -294,9 +294,10 @@ impl PyRobot {
 
     /// A configuration drawn uniformly within the limits, reproducible by `seed`.
     /// With `n`, an (n, nq) array of n configurations.
-    #[pyo3(signature = (seed=0, n=None))]
-    fn random_configuration<'py>(&self, py: Python<'py>, seed: u64, n: Option<usize>) -> PyResult<Bound<'py, PyAny>> {
-        match n {
+    #[pyo3(signature = (seed=UInt::new(0), n=None), text_signature = "($self, seed=0, n=None)")]
+    fn random_configuration<'py>(&self, py: Python<'py>, seed: UInt<Seed>, n: Option<UInt<Count>>) -> PyResult<Bound<'py, PyAny>> {
+        let seed = seed.0;
+        match n.map(|n| n.get()) {
             None => Ok(PyArray1::from_vec(py, self.model.random_configuration(seed)).into_any()),
             Some(n) => {
                 let mut rng = opspace::rng::Rng::new(seed);

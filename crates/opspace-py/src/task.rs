@@ -15,12 +15,15 @@ use opspace::spatial::Vec3;
 use opspace::{Data, Model};
 use pyo3::prelude::*;
 
-pub(crate) fn regularization(kind: Option<&str>, threshold: f64, k: f64) -> PyResult<Regularization> {
+/// The core's treatment named `kind` (None or "none": refuse a singular task, "damped",
+/// "truncated", "blended") with its relative thresholds.
+pub(crate) fn regularization(kind: Option<&str>, threshold: f64, lower: f64, k: f64) -> PyResult<Regularization> {
     let r = match kind {
         None | Some("none") => Regularization::None,
         Some("damped") => Regularization::Damped { threshold, k },
         Some("truncated") => Regularization::Truncated { threshold },
-        Some(other) => return Err(invalid(format!("regularization: '{other}' is none of None, 'damped', 'truncated'"))),
+        Some("blended") => Regularization::Blended { lower, upper: threshold },
+        Some(other) => return Err(invalid(format!("regularization: '{other}' is none of None, 'blended', 'damped', 'truncated'"))),
     };
     r.validate().py()?;
     Ok(r)
@@ -61,6 +64,13 @@ pub struct PyOpspaceDynamics {
     /// Whether the singularity treatment changed Λ (a bool, or an array for a batch).
     #[pyo3(get)]
     regularized: Py<PyAny>,
+    /// The number of singular directions (ratio below the threshold; an int, or an array).
+    #[pyo3(get)]
+    singular: Py<PyAny>,
+    /// The singular directions: (singular, m) unit vectors in task coordinates, by
+    /// increasing ratio (a list of such arrays for a batch).
+    #[pyo3(get)]
+    singular_directions: Py<PyAny>,
 }
 
 #[pymethods]
@@ -135,11 +145,15 @@ impl PyRobot {
     ///
     /// `task`: a frame (name or index) for its 6-D world task (⁰J, rows [linear;
     /// angular], and its J̇q̇), or a Jacobian (m, nv) — or (N, m, nv) with a batch —
-    /// with `jdot_v` (m,) (zero if omitted). `regularization`: None (a singular
-    /// Λ⁻¹ raises SingularityError), "damped" (Λ = (Λ⁻¹ + kI)⁻¹ when the smallest
-    /// eigenvalue of Λ⁻¹ is below `threshold`) or "truncated" (eigen-directions of
-    /// Λ⁻¹ below `threshold` dropped). Batchable: q (N, nq), v (N, nv).
-    #[pyo3(signature = (q, v, task, jdot_v=None, regularization=None, threshold=defaults::REGULARIZATION_THRESHOLD, k=defaults::REGULARIZATION_K))]
+    /// with `jdot_v` (m,) (zero if omitted). `regularization`: None (exact; a singular
+    /// Λ⁻¹ raises SingularityError), "blended" (the default of control tasks: a direction of
+    /// Λ⁻¹ whose eigenvalue ratio μ/μ_max is below `threshold` keeps a smoothly vanishing
+    /// part of its inertia, none at `lower`), "damped" (Λ = S(C + k_e I)⁻¹S below
+    /// `threshold`) or "truncated" (directions below `threshold` dropped). Ratios are of
+    /// Λ⁻¹ equilibrated per unit (a frame task's linear and angular rows apart; a Jacobian
+    /// task's rows as one unit), so they do not depend on the robot's size or units.
+    /// Batchable: q (N, nq), v (N, nv).
+    #[pyo3(signature = (q, v, task, jdot_v=None, regularization=None, threshold=defaults::REGULARIZATION_THRESHOLD, k=defaults::REGULARIZATION_K, lower=defaults::REGULARIZATION_LOWER))]
     #[allow(clippy::too_many_arguments)]
     fn opspace_dynamics<'py>(
         &mut self,
@@ -151,8 +165,9 @@ impl PyRobot {
         regularization: Option<&str>,
         threshold: f64,
         k: f64,
+        lower: f64,
     ) -> PyResult<PyOpspaceDynamics> {
-        let reg = self::regularization(regularization, threshold, k)?;
+        let reg = self::regularization(regularization, threshold, lower, k)?;
         let (nq, nv) = (self.model.nq, self.model.nv);
         let is_frame = task.is_instance_of::<pyo3::types::PyString>() || task.is_instance_of::<pyo3::types::PyInt>();
         let frame = if is_frame { Some(self.frame(task)?) } else { None };
@@ -201,7 +216,7 @@ impl PyRobot {
             inputs.push(input("task", bj, m * nv));
         }
         let p = prepare(&inputs)?;
-        let shapes: [&[usize]; 6] = [&[m, m], &[m], &[m], &[nv, m], &[nv, nv], &[]];
+        let shapes: [&[usize]; 8] = [&[m, m], &[m], &[m], &[nv, m], &[nv, nv], &[], &[], &[m, m]];
         let outs = run_multi(py, &self.model, &mut self.data, &p, &shapes, |model, data, ins, outs| {
             let st = match frame {
                 Some(f) => osd::model_task_dynamics(model, data, ins[0], ins[1], TaskSpec::Frame(f), reg)?,
@@ -220,6 +235,9 @@ impl PyRobot {
             write_row_major(&t.jbar, outs[3]);
             write_row_major(&t.nullspace, outs[4]);
             outs[5][0] = if st.applied { 1.0 } else { 0.0 };
+            outs[6][0] = st.singular as f64;
+            // the directions as rows, by increasing ratio
+            write_row_major(&t.treatment.directions.transpose(), outs[7]);
             Ok(())
         })?;
         let flag = &outs[5];
@@ -229,6 +247,7 @@ impl PyRobot {
             let x: f64 = unsafe { flag.as_slice()? }[0];
             (x != 0.0).into_pyobject(py)?.to_owned().into_any().unbind()
         };
+        let (singular, singular_directions) = singular_parts(py, &outs[6], &outs[7], p.batch.is_some())?;
         Ok(PyOpspaceDynamics {
             lambda: outs[0].clone().into_any().unbind(),
             mu: outs[1].clone().into_any().unbind(),
@@ -236,8 +255,25 @@ impl PyRobot {
             jbar: outs[3].clone().into_any().unbind(),
             nullspace: outs[4].clone().into_any().unbind(),
             regularized,
+            singular,
+            singular_directions,
         })
     }
+}
+
+/// The count of singular directions (an int, or an int array for a batch) and their rows
+/// of the (m, m) direction matrix (an array, or a list of arrays for a batch).
+fn singular_parts<'py>(py: Python<'py>, count: &Bound<'py, numpy::PyArrayDyn<f64>>, dirs: &Bound<'py, numpy::PyArrayDyn<f64>>, batch: bool) -> PyResult<(Py<PyAny>, Py<PyAny>)> {
+    let counts: Vec<usize> = unsafe { count.as_slice()? }.iter().map(|&x| x as usize).collect();
+    if !batch {
+        let rows = dirs.call_method1("__getitem__", (pyo3::types::PySlice::new(py, 0, counts[0] as isize, 1),))?;
+        return Ok((counts[0].into_pyobject(py)?.into_any().unbind(), rows.unbind()));
+    }
+    let list = pyo3::types::PyList::empty(py);
+    for (i, &c) in counts.iter().enumerate() {
+        list.append(dirs.get_item(i)?.call_method1("__getitem__", (pyo3::types::PySlice::new(py, 0, c as isize, 1),))?)?;
+    }
+    Ok((numpy::PyArray1::from_vec(py, counts).into_any().unbind(), list.into_any().unbind()))
 }
 
 

@@ -37,8 +37,10 @@ fn full_controller(model: &opspace::Model, q0: &[f64]) -> OpspaceController {
         .unwrap()
         .with_regularization(Regularization::Damped { threshold: 1e-4, k: 1e-3 })
         .unwrap();
+    // (thresholds are ratios to the task's own scale: the elbow height, fixed by the pose task
+    // at q0, starts with a ratio of 1e-30 in the pose task's nullspace and is cut until 1e-3)
     let elbow = FrameTask::new(model, "link4", Vec3::zeros(), &[2], None).unwrap().with_goal(&[0.5]).unwrap()
-        .with_regularization(Regularization::Truncated { threshold: 1e-8 }).unwrap();
+        .with_regularization(Regularization::Truncated { threshold: 1e-3 }).unwrap();
     OpspaceController::new(model.clone())
         .with_task(pose)
         .unwrap()

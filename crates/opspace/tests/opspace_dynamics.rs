@@ -189,30 +189,41 @@ fn singular_task_is_refused_damped_or_truncated_with_a_flag() {
     let e = osd::task_dynamics(&f.view(), &j, &z, &z, &z, Regularization::None, &mut out);
     assert!(matches!(e, Err(Error::Singular(_))), "{e:?}");
 
+    // thresholds and k are relative to the largest eigenvalue λ_max of Λ⁻¹ (one unit group:
+    // the equilibrated Λ⁻¹ is Λ⁻¹/mean(diag), whose ratios are those of Λ⁻¹)
     let k = 0.05;
-    let st = osd::task_dynamics(&f.view(), &j, &z, &z, &z, Regularization::Damped { threshold: 1e-3, k }, &mut out).unwrap();
-    assert!(st.applied && out.status.applied);
     let ainv = a.clone().try_inverse().unwrap();
     let li = &j * &ainv * j.transpose();
-    let damped = (&li + DMatrix::identity(2, 2) * k).try_inverse().unwrap();
-    assert!(rel_err(&out.lambda, &damped) < 1e-10);
-    assert!(out.lambda.symmetric_eigenvalues().max() <= 1.0 / k + 1e-9, "bounded by 1/k");
+    let e = li.clone().symmetric_eigen();
+    let (lmin, lmax) = (e.eigenvalues.min().max(0.0), e.eigenvalues.max());
+    let st = osd::task_dynamics(&f.view(), &j, &z, &z, &z, Regularization::Damped { threshold: 1e-3, k }, &mut out).unwrap();
+    assert!(st.applied && out.status.applied && st.singular == 1);
+    let k_e = k * lmax * (1.0 - (lmin / lmax / 1e-3).powi(2));
+    let damped = (&li + DMatrix::identity(2, 2) * k_e).try_inverse().unwrap();
+    assert!(rel_err(&out.lambda, &damped) < 1e-10, "{}", rel_err(&out.lambda, &damped));
+    assert!(out.lambda.symmetric_eigenvalues().max() <= 1.0 / (k * lmax) * (1.0 + 1e-9), "bounded by 1/(k λ_max)");
 
     let st = osd::task_dynamics(&f.view(), &j, &z, &z, &z, Regularization::Truncated { threshold: 1e-6 }, &mut out).unwrap();
     assert!(st.applied && st.dropped == 1);
-    let e = li.clone().symmetric_eigen();
     let mut trunc = DMatrix::zeros(2, 2);
     for i in 0..2 {
-        if e.eigenvalues[i] >= 1e-6 {
+        if e.eigenvalues[i] >= 1e-6 * lmax {
             let u = e.eigenvectors.column(i);
             trunc += u * u.transpose() / e.eigenvalues[i];
         }
     }
     assert!(rel_err(&out.lambda, &trunc) < 1e-9);
-    // the truncated Λ exerts nothing along the singular (radial) direction
+    // the truncated and the blended Λ exert nothing along the singular (radial) direction,
+    // and the blend reports it
     let radial = nalgebra::Vector2::new(0.4f64.cos(), 0.4f64.sin());
     let rl = DMatrix::from_column_slice(2, 1, radial.as_slice());
     assert!((&out.lambda * &rl).abs().max() < 1e-8);
+    let st = osd::task_dynamics(&f.view(), &j, &z, &z, &z, Regularization::default(), &mut out).unwrap();
+    assert!(st.applied && st.dropped == 1 && st.singular == 1);
+    assert!(rel_err(&out.lambda, &trunc) < 1e-9, "below the lower threshold the blend is the truncation");
+    let u = out.treatment.directions.column(0);
+    assert!((u.dot(&radial).abs() - 1.0).abs() < 1e-9, "the reported direction is the radial one: {u}");
+    assert!(out.treatment.ratios[0] < 1e-15 && out.treatment.weights[0] == 0.0);
 
     // far from the singularity the bounded options change nothing and say so
     let q = [0.4, 1.2];
@@ -223,11 +234,75 @@ fn singular_task_is_refused_damped_or_truncated_with_a_flag() {
         let ainv = a.clone().try_inverse().unwrap();
         (&j * ainv * j.transpose()).try_inverse().unwrap()
     };
-    for reg in [Regularization::Damped { threshold: 1e-3, k }, Regularization::Truncated { threshold: 1e-6 }] {
+    for reg in [Regularization::Damped { threshold: 1e-3, k }, Regularization::Truncated { threshold: 1e-6 }, Regularization::default()] {
         let st = osd::task_dynamics(&f.view(), &j, &z, &z, &z, reg, &mut out).unwrap();
-        assert!(!st.applied);
+        assert!(!st.applied && st.singular == 0);
         assert!(rel_err(&out.lambda, &exact) < 1e-10);
     }
+}
+
+/// The blend between its thresholds, against a dense reference (eigen-decomposition of Λ⁻¹
+/// and the smoothstep written out), along a sweep of the 2R's elbow towards the stretched
+/// configuration: Λ changes continuously, the weight falls monotonically from 1 to 0, and the
+/// force of a unit acceleration along the singular direction, projected to torques, stays
+/// bounded (it grows as 1/√r without the treatment).
+#[test]
+fn the_blend_is_smooth_and_bounds_the_singular_force() {
+    let model = models::load("planar_2r").unwrap();
+    let (lower, upper) = (osd::BLEND_LOWER, osd::BLEND_UPPER);
+    let mut f = Ltdl::new(&model);
+    let mut out = TaskDynamics::new(2, 2);
+    let z = [0.0; 2];
+    let (mut prev_w, mut prev_lambda): (f64, Option<DMatrix<f64>>) = (1.0, None);
+    let (mut worst_torque, mut worst_plain, mut scale) = (0.0f64, 0.0f64, 0.0f64);
+    let mut q2 = 0.2;
+    while q2 > 1e-3 {
+        let q = [0.4, q2];
+        let a = mass_matrix_explicit(&model, &q);
+        let j = jacobian(&model, &q, "ee").rows(0, 2).into_owned();
+        f.factorize(&a).unwrap();
+        let st = osd::task_dynamics(&f.view(), &j, &z, &z, &z, Regularization::default(), &mut out).unwrap();
+        let li = &j * a.clone().try_inverse().unwrap() * j.transpose();
+        let e = li.clone().symmetric_eigen();
+        let lmax = e.eigenvalues.max();
+        let mut blended = DMatrix::zeros(2, 2);
+        let mut w_min = 1.0f64;
+        for i in 0..2 {
+            let r = e.eigenvalues[i] / lmax;
+            let w = if r >= upper { 1.0 } else if r <= lower { 0.0 } else {
+                let t = (r / lower).ln() / (upper / lower).ln();
+                3.0 * t * t - 2.0 * t * t * t
+            };
+            w_min = w_min.min(w);
+            if w > 0.0 {
+                let u = e.eigenvectors.column(i);
+                blended += u * u.transpose() * (w / e.eigenvalues[i]);
+            }
+        }
+        assert!(rel_err(&out.lambda, &blended) < 1e-9, "q2 = {q2}: {}", rel_err(&out.lambda, &blended));
+        assert_eq!(st.applied, w_min < 1.0);
+        assert!(w_min <= prev_w + 1e-12, "the weight falls monotonically");
+        scale = scale.max(out.lambda.abs().max());
+        if let Some(p) = &prev_lambda {
+            // a 0.5 % step in q2 changes Λ by a few % of the largest Λ of the sweep (the
+            // blend's steepest part, where its weight starts to rise, is ≈ 2 %); a hard cut
+            // at the threshold (truncation) changes it by 100 %
+            let jump = (&out.lambda - p).abs().max() / scale;
+            assert!(jump < 0.05, "q2 = {q2}: jump {jump}");
+        }
+        // Jᵀ Λ a for a unit acceleration a along the weakest direction
+        let u = e.eigenvectors.column(if e.eigenvalues[0] < e.eigenvalues[1] { 0 } else { 1 }).into_owned();
+        worst_torque = worst_torque.max((j.transpose() * &out.lambda * &u).norm());
+        worst_plain = worst_plain.max((j.transpose() * li.clone().try_inverse().unwrap() * &u).norm());
+        prev_w = w_min;
+        prev_lambda = Some(out.lambda.clone());
+        q2 *= 0.995;
+    }
+    assert!(prev_w == 0.0, "the sweep ends below the lower threshold");
+    // bounded by the torque at the ratio `lower` (≈ 1/√lower times the regular one), while the
+    // untreated torque keeps growing as 1/q2
+    println!("max |Jᵀ Λ u|: blended {worst_torque:.3}, untreated {worst_plain:.3}");
+    assert!(worst_torque < 0.2 * worst_plain, "{worst_torque} vs {worst_plain}");
 }
 
 #[test]

@@ -52,6 +52,39 @@ pub trait Controller: Send {
     /// The contact forces measured by the simulator (world axes, applied by the
     /// environment on the robot), one per contact point, before each `torque` call.
     fn sense_contacts(&mut self, _forces: &[Vec3]) {}
+    /// The singularity treatment's report of each task at the last `torque` call (none for
+    /// controllers without operational-space tasks). Allocates (a report, not a tick).
+    fn singularity(&self) -> Vec<TaskSingularity> {
+        Vec::new()
+    }
+}
+
+/// What the singularity treatment of one task did at the last tick.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaskSingularity {
+    /// The task's index (decreasing priority).
+    pub task: usize,
+    pub status: crate::task::dynamics::Regularized,
+    /// The singular directions (unit vectors in the task's coordinates, by increasing
+    /// ratio), their ratios μ/μ_max and the fraction of their inertia the task kept (the
+    /// rest went to the nullspace: the posture, the lower tasks).
+    pub directions: Vec<Vec<f64>>,
+    pub ratios: Vec<f64>,
+    pub weights: Vec<f64>,
+}
+
+impl TaskSingularity {
+    /// The report of the task `task` from its treatment workspace.
+    pub fn of(task: usize, status: crate::task::dynamics::Regularized, w: &crate::linalg::SpdTreatmentWork) -> Self {
+        let k = status.singular;
+        TaskSingularity {
+            task,
+            status,
+            directions: (0..k).map(|c| w.directions.column(c).iter().copied().collect()).collect(),
+            ratios: w.ratios.iter().take(k).copied().collect(),
+            weights: w.weights.iter().take(k).copied().collect(),
+        }
+    }
 }
 
 /// A gain must be finite and non-negative.

@@ -341,6 +341,8 @@ impl Controller for OpspaceController {
             } else {
                 // J_{k|p} = J_k N_p
                 gemm_small(&mut task.j_prec, 1.0, &task.j, nullspace, 0.0);
+                // the singularity treatment compares J_{k|p} A⁻¹ J_{k|p}ᵀ with J_k A⁻¹ J_kᵀ
+                osd::scale_reference(&factor, &task.j, &mut task.dynamics)?;
                 osd::lambda_inverse(&factor, &task.j_prec, &mut task.dynamics)?;
                 status[k] = osd::invert_lambda(task.regularization, &mut task.dynamics)?;
                 osd::dynamically_consistent_inverse(&factor, &task.j_prec, &mut task.dynamics)?;
@@ -381,6 +383,10 @@ impl Controller for OpspaceController {
             x_d[o..o + t.m].copy_from_slice(t.xd_log.as_slice());
             o += t.m;
         }
+    }
+
+    fn singularity(&self) -> Vec<super::TaskSingularity> {
+        self.tasks.iter().zip(&self.status).enumerate().map(|(k, (t, st))| super::TaskSingularity::of(k, *st, &t.dynamics.treatment)).collect()
     }
 
     fn sense_contacts(&mut self, forces: &[Vec3]) {

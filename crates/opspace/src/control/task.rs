@@ -26,6 +26,15 @@ use crate::task::dynamics::{Regularization, TaskDynamics};
 use crate::spatial::{Mat3, Vec3};
 use nalgebra::{DMatrix, DVector};
 
+/// The workspace of a frame task's dynamics: position rows one unit group, angular rows another.
+fn frame_task_dynamics(n_linear: usize, m: usize, n: usize) -> TaskDynamics {
+    let mut td = TaskDynamics::new(m, n);
+    for g in td.unit_groups.iter_mut().skip(n_linear) {
+        *g = 1;
+    }
+    td
+}
+
 /// The control law of a task.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Law {
@@ -47,7 +56,8 @@ pub struct FrameTask {
     kv: f64,
     kp_rot: f64,
     kv_rot: f64,
-    /// The singularity treatment of this task's Λ.
+    /// The singularity treatment of this task's Λ (default: [`Regularization::default`],
+    /// the blend; its linear and angular rows are separate unit groups).
     pub regularization: Regularization,
     /// Task dimension.
     pub m: usize,
@@ -111,7 +121,7 @@ impl FrameTask {
             kv: 20.0,
             kp_rot: 100.0,
             kv_rot: 20.0,
-            regularization: Regularization::None,
+            regularization: Regularization::default(),
             m,
             j: DMatrix::zeros(m, n),
             jdot_v: DVector::zeros(m),
@@ -126,7 +136,7 @@ impl FrameTask {
             pd: [0.0; 3],
             pd_dot: [0.0; 3],
             pd_ddot: [0.0; 3],
-            dynamics: TaskDynamics::new(m, n),
+            dynamics: frame_task_dynamics(nl, m, n),
             j_prec: DMatrix::zeros(m, n),
             rhs: DVector::zeros(m),
             force: DVector::zeros(m),

@@ -41,14 +41,20 @@
 //! ## Near singularities
 //!
 //! Λ⁻¹ loses rank where J does. [`Regularization`] chooses between refusing
-//! ([`Error::Singular`]), damping (Λ = (Λ⁻¹ + k I)⁻¹ when the smallest eigenvalue
-//! of Λ⁻¹ falls below a threshold) and truncation (the eigen-directions of Λ⁻¹
-//! with eigenvalues below the threshold get no inertia); [`Regularized`] says
-//! whether the treatment was applied.
+//! ([`Error::Singular`]), damping, truncation and the smooth blend of SAI's type-1
+//! handling (the default of control tasks), all judged by thresholds **relative to the
+//! task's scale**: the ratios μ_i/μ_max of the eigenvalues of Λ⁻¹ equilibrated per unit
+//! group (linear rows, angular rows; [`TaskDynamics::set_unit_groups`]), computed once in
+//! [`crate::linalg::treated_spd_inverse`]. A ratio r is (σ/σ_max)² of the mass-weighted
+//! Jacobian J A^{-1/2}, so it does not change with the robot's size, mass or units.
+//! [`Regularized`] says what the treatment did and `TaskDynamics::treatment` holds the
+//! singular directions. What a treatment removes from Λ is removed from J̄ = A⁻¹JᵀΛ too,
+//! so N = I − J̄J hands it to the posture / the lower-priority tasks.
 //!
 //! ## Files
 //!
-//! * [`lambda`]: Λ⁻¹ and Λ (with the singularity treatment);
+//! * [`lambda`]: Λ⁻¹ and Λ (with the singularity treatment and, for a projected task, the
+//!   scale of its own Λ⁻¹);
 //! * [`consistent`]: J̄, N, μ, p and all of them in one call;
 //! * [`model`]: the conveniences that compute everything from (q, q̇).
 
@@ -57,60 +63,89 @@ pub mod lambda;
 pub mod model;
 
 pub use consistent::{coriolis_and_gravity, dynamically_consistent_inverse, task_dynamics};
-pub use lambda::{invert_lambda, lambda_inverse};
+pub use lambda::{invert_lambda, lambda_inverse, scale_reference};
 pub use model::{model_task_dynamics, solve_a, TaskSpec};
 
 use crate::dynamics::AFactor;
 use crate::error::{Error, Result};
+use crate::linalg::{SpdTreatment, SpdTreatmentWork};
 use nalgebra::{DMatrix, DVector, Dyn, Matrix, Storage};
 
-/// The treatment of a (near-)singular Λ⁻¹.
+/// The treatment of a (near-)singular Λ⁻¹. Thresholds are ratios of eigenvalues of the
+/// equilibrated Λ⁻¹ (see the module doc and [`SpdTreatment`], which computes them).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Regularization {
     /// Λ from a Cholesky factorization of Λ⁻¹; a Λ⁻¹ that is not numerically
-    /// positive definite is [`Error::Singular`].
+    /// positive definite is [`Error::Singular`] (near a singularity Λ, and the torques,
+    /// grow without bound).
     None,
-    /// When the smallest eigenvalue of Λ⁻¹ is below `threshold`, use
-    /// Λ = (Λ⁻¹ + k I)⁻¹ (the singularity-robust inverse applied to Λ⁻¹;
-    /// Nakamura–Hanafusa 1986). Λ then stays bounded by 1/k.
+    /// Below the ratio `threshold`, Λ = S (C + k_e I)⁻¹ S, the singularity-robust inverse
+    /// (Nakamura–Hanafusa 1986) of the equilibrated C = S Λ⁻¹ S, with a damping
+    /// k_e = k μ_max (1 − (r_min/threshold)²) that grows continuously from 0.
     Damped { threshold: f64, k: f64 },
-    /// Eigen-decomposition Λ⁻¹ = Σ σᵢ uᵢ uᵢᵀ; Λ = Σ_{σᵢ ≥ threshold} uᵢ uᵢᵀ / σᵢ:
-    /// the singular directions get no inertia and no force.
+    /// The eigen-directions of the equilibrated Λ⁻¹ with ratios below `threshold` get no
+    /// inertia and no force (a hard cut).
     Truncated { threshold: f64 },
+    /// SAI's type-1 handling: direction i of the equilibrated Λ⁻¹ keeps the fraction α(r_i)
+    /// of its inertia, 1 above `upper`, 0 at and below `lower`, C¹-smooth between them
+    /// ([`crate::linalg::blend_weight`]); the rest goes to the nullspace. The default.
+    Blended { lower: f64, upper: f64 },
+}
+
+/// The default blend of control tasks: a direction of Λ⁻¹ whose ratio μ/μ_max falls below
+/// 10⁻³ (a condition number 32 of the mass-weighted task Jacobian) starts to leave the task;
+/// at 10⁻⁴ (condition number 100) it is gone. Why these values: in a direction with ratio r,
+/// the force of a unit task acceleration and its torque grow as 1/r and 1/√r, so the torque
+/// at the lower end stays within 100× (at the upper end 32×) of that of a perfectly
+/// conditioned task; below 10⁻⁴ lie about 2 % of random configurations of a Panda
+/// (6-D task), which the blend must leave alone to keep the decoupling.
+pub const BLEND_LOWER: f64 = 1e-4;
+/// See [`BLEND_LOWER`]; also the default `threshold` of `Damped` and `Truncated`.
+pub const BLEND_UPPER: f64 = 1e-3;
+/// The default damping k of `Damped` (relative to μ_max): with k = threshold, the damped
+/// inverse is bounded by what it is at the threshold.
+pub const DAMPING_K: f64 = 1e-3;
+
+/// The first words of the error of a singular Λ⁻¹ under `Regularization::None` (the Python
+/// bindings recognise them to name the Python argument).
+pub const SINGULAR_TASK: &str = "the task's Λ⁻¹ = J A⁻¹ Jᵀ is not positive definite (J loses rank)";
+
+impl Default for Regularization {
+    fn default() -> Self {
+        Regularization::Blended { lower: BLEND_LOWER, upper: BLEND_UPPER }
+    }
 }
 
 impl Regularization {
-    /// Checks the parameters: thresholds ≥ 0 and k > 0, all finite.
-    pub fn validate(&self) -> Result<()> {
-        let bad = |w: &str, v: f64, m: &str| Err(Error::invalid(w, format!("{m}, got {v}")));
+    /// The linear-algebra treatment behind this regularization (None for `None`).
+    pub fn treatment(&self) -> Option<SpdTreatment> {
         match *self {
-            Regularization::None => Ok(()),
-            Regularization::Damped { threshold, k } => {
-                if !(threshold >= 0.0 && threshold.is_finite()) {
-                    return bad("damping threshold", threshold, "must be finite and non-negative");
-                }
-                if !(k > 0.0 && k.is_finite()) {
-                    return bad("damping k", k, "must be finite and positive");
-                }
-                Ok(())
-            }
-            Regularization::Truncated { threshold } => {
-                if !(threshold > 0.0 && threshold.is_finite()) {
-                    return bad("truncation threshold", threshold, "must be finite and positive");
-                }
-                Ok(())
-            }
+            Regularization::None => None,
+            Regularization::Damped { threshold, k } => Some(SpdTreatment::Damped { threshold, k }),
+            Regularization::Truncated { threshold } => Some(SpdTreatment::Truncated { threshold }),
+            Regularization::Blended { lower, upper } => Some(SpdTreatment::Blended { lower, upper }),
         }
+    }
+
+    /// Checks the parameters (see [`SpdTreatment::validate`]).
+    pub fn validate(&self) -> Result<()> {
+        self.treatment().map_or(Ok(()), |t| t.validate())
     }
 }
 
 /// What the singularity treatment did.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Regularized {
-    /// Whether damping or truncation changed Λ.
+    /// Whether the treatment changed Λ (some direction's ratio is below its threshold).
     pub applied: bool,
-    /// Number of truncated directions (0 unless `Truncated` was applied).
+    /// Number of directions removed entirely (weight 0).
     pub dropped: usize,
+    /// Number of singular directions (ratio below the threshold); the directions, their
+    /// ratios and kept weights are in `TaskDynamics::treatment`.
+    pub singular: usize,
+    /// The smallest ratio μ_min/μ_max of the equilibrated Λ⁻¹ when it was computed (None:
+    /// above the threshold, or `Regularization::None`).
+    pub min_ratio: Option<f64>,
 }
 
 /// The operational-space quantities of one task, with their workspace.
@@ -137,9 +172,16 @@ pub struct TaskDynamics {
     pub status: Regularized,
     /// Y = J L⁻¹ (m × n).
     pub y: DMatrix<f64>,
+    /// The singular directions of the last treatment (by increasing ratio, with their
+    /// ratios and the fraction of their inertia kept; `status.singular` of them count).
+    pub treatment: SpdTreatmentWork,
+    /// The unit group of each row (0 for one group; a frame task: 0 linear, 1 angular).
+    pub unit_groups: Vec<u8>,
+    /// The diagonal of the task's own Λ⁻¹ when Λ⁻¹ is that of a projected task (set by
+    /// [`lambda::scale_reference`], used once by the next [`invert_lambda`]).
+    pub(crate) reference: DVector<f64>,
+    pub(crate) has_reference: bool,
     pub(crate) chol: DMatrix<f64>,
-    pub(crate) eig_v: DMatrix<f64>,
-    pub(crate) eig_w: DVector<f64>,
 }
 
 impl TaskDynamics {
@@ -155,10 +197,23 @@ impl TaskDynamics {
             nullspace: DMatrix::identity(n, n),
             status: Regularized::default(),
             y: DMatrix::zeros(m, n),
+            treatment: SpdTreatmentWork::new(m),
+            unit_groups: vec![0; m],
+            reference: DVector::zeros(m),
+            has_reference: false,
             chol: DMatrix::zeros(m, m),
-            eig_v: DMatrix::zeros(m, m),
-            eig_w: DVector::zeros(m),
         }
+    }
+
+    /// Sets the unit group of each row (`groups` of length m; e.g. 0 for the linear and 1
+    /// for the angular rows of a frame task), so that the singularity treatment compares
+    /// quantities of one unit only. Errors: a length other than m.
+    pub fn set_unit_groups(&mut self, groups: &[u8]) -> Result<()> {
+        if groups.len() != self.m {
+            return Err(Error::shape("unit groups", format!("({},)", self.m), format!("({},)", groups.len())));
+        }
+        self.unit_groups.copy_from_slice(groups);
+        Ok(())
     }
 
     /// Makes the workspace fit a task of dimension m (allocates only if m changes).

@@ -43,6 +43,10 @@ pub fn model_task_dynamics(model: &Model, data: &mut crate::Data, q: &[f64], v: 
         return Err(Error::shape("task Jacobian", format!("(m, {n})"), format!("({}, {})", j.nrows(), j.ncols())));
     }
     td.task.resize(j.nrows());
+    // a frame task's rows are [linear; angular] (two unit groups); a given Jacobian's are one group
+    for (i, g) in td.task.unit_groups.iter_mut().enumerate() {
+        *g = u8::from(matches!(task, TaskSpec::Frame(_)) && i >= 3);
+    }
     let f = dy::AFactor::of(model, dynamics)?;
     task_dynamics(&f, j, h, dynamics.b.as_slice(), dynamics.g.as_slice(), reg, &mut td.task)
 }
