@@ -82,7 +82,6 @@ INTEGERS = [
 ]
 
 
-@pytest.mark.xfail(strict=True, reason=XF + ": negative or huge integers give OverflowError")
 @pytest.mark.parametrize("name,call,needle", INTEGERS, ids=[a[0] for a in INTEGERS])
 def test_negative_or_huge_integers_are_invalid_arguments(panda, name, call, needle):
     expect(opspace.InvalidArgumentError, lambda: call(panda), needle)

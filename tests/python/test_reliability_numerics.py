@@ -99,7 +99,6 @@ def _max_torque(robot, frame, q, rows, offset, orientation=None):
         return float("inf")
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14: singular tasks: |tau| reaches 4e7 near the stretched 2R without regularization")
 def test_torque_stays_bounded_at_singular_configurations():
     """The operational-space controller with default settings, a goal 2 cm
     away: max |Γ| at (near-)singular configurations stays within 10x of the
@@ -126,7 +125,6 @@ def test_torque_stays_bounded_at_singular_configurations():
     assert not bad, bad
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14: singularity_analysis reports full rank at q2 = 1e-8")
 def test_singularity_analysis_sees_a_near_singular_2r():
     r = opspace.models.load("planar_2r")
     a = r.singularity_analysis(np.array([0.3, 1e-8]), "ee", task="position")
@@ -136,7 +134,6 @@ def test_singularity_analysis_sees_a_near_singular_2r():
     assert a["singular"] and not a["full_rank"], a["text"]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14: the damped/truncated treatments engage only below 1e-4 (an absolute threshold)")
 def test_regularization_engages_relative_to_the_task_scale():
     """The same near-singular 2R, scaled by 1000 in length and mass: the
     treatment engages at the same configuration (it depends on the

@@ -12,6 +12,7 @@ use opspace::control::trajectory::ConstantOrientation;
 use opspace::control::{Controller, FrameTask, OpspaceController, Posture};
 use opspace::spatial::{rpy, Vec3};
 use opspace::{dynamics, kinematics, Data, Model};
+use opspace::task::dynamics::Regularization;
 
 /// q̈ of the model under Γ, then ẍ = J q̈ + J̇q̇ of each task of `ctl`.
 fn task_accelerations(model: &Model, ctl: &OpspaceController, q: &[f64], v: &[f64], tau: &[f64]) -> Vec<DVector<f64>> {
@@ -21,12 +22,63 @@ fn task_accelerations(model: &Model, ctl: &OpspaceController, q: &[f64], v: &[f6
     ctl.tasks.iter().map(|t| &t.j * &qdd + &t.jdot_v).collect()
 }
 
+/// A pose task with the exact Λ (`Regularization::None`): the identities of the textbook
+/// (dynamic consistency, strict priorities) hold for it at every non-singular state; the
+/// default blend trades them for bounded torques near singularities (tested below).
 fn pose_task(model: &Model, goal: Vec3) -> FrameTask {
     FrameTask::pose(model, "ee", OrientationError::DirectionCosines)
         .unwrap()
         .with_goal(goal.as_slice())
         .unwrap()
         .with_orientation_target(Box::new(ConstantOrientation(rpy(0.1, 0.2, 0.3))))
+        .with_regularization(Regularization::None)
+        .unwrap()
+}
+
+/// SAI's hand-off under the default blend: at states where the pose task is treated, the
+/// posture changes the task's acceleration only along the treated directions — in the
+/// equilibrated coordinates S ẍ, the component along a direction w_i changes by (1 − α_i)
+/// times the posture's push, so along every direction kept whole (α = 1) not at all — and it
+/// does act along the removed ones.
+#[test]
+fn the_blend_hands_only_the_treated_directions_to_the_posture() {
+    let model = arm7(21);
+    let mut rng = opspace::rng::Rng::new(3);
+    let mut treated = 0;
+    for s in 0..400 {
+        let q = model.random_configuration(s);
+        let v: Vec<f64> = (0..7).map(|_| rng.normal()).collect();
+        let task = || pose_task(&model, Vec3::new(0.3, 0.1, 0.5)).with_regularization(Regularization::default()).unwrap();
+        let mut with = OpspaceController::new(model.clone()).with_task(task()).unwrap()
+            .with_posture(Posture::new(&model.random_configuration(100 + s), 50.0, 5.0).unwrap()).unwrap();
+        let mut without = OpspaceController::new(model.clone()).with_task(task()).unwrap();
+        let (mut t1, mut t2) = (vec![0.0; 7], vec![0.0; 7]);
+        with.torque(0.0, &q, &v, &mut t1).unwrap();
+        without.torque(0.0, &q, &v, &mut t2).unwrap();
+        let rep = with.singularity().remove(0);
+        if !rep.status.applied {
+            continue;
+        }
+        treated += 1;
+        let (a1, a2) = (task_accelerations(&model, &with, &q, &v, &t1), task_accelerations(&model, &without, &q, &v, &t2));
+        let w = &with.tasks[0].treatment();
+        // S Δẍ in the equilibrated coordinates, and each direction w_i ∝ S⁻¹ u_i
+        let d = DVector::from_iterator(6, (0..6).map(|r| w.scale[r] * (a1[0][r] - a2[0][r])));
+        let scale = d.norm().max(1e-12);
+        let mut pushed = 0.0f64;
+        for i in 0..6 {
+            let wi = DVector::from_iterator(6, (0..6).map(|r| w.directions[(r, i)] / w.scale[r])).normalize();
+            let along = wi.dot(&d);
+            if w.weights[i] == 1.0 {
+                assert!(along.abs() < 1e-7 * scale, "state {s}: a direction kept whole moved by {along:e} ({scale:e})");
+            } else {
+                pushed = pushed.max(along.abs());
+            }
+        }
+        assert!(pushed > 1e-6 * scale, "state {s}: the posture acts along the treated directions");
+    }
+    println!("{treated} of 400 random states treated by the default blend");
+    assert!(treated >= 3, "{treated}");
 }
 
 #[test]
@@ -154,6 +206,8 @@ fn one_task_closed_form_is_the_textbook_torque() {
             let b = &d.dynamics.tau - &g;
             let t = &ctl.tasks[0];
             let mut td = TaskDynamics::new(t.j.nrows(), 7);
+            // a pose task's rows are two unit groups for the (relative) treatment: linear, angular
+            td.set_unit_groups(&[0, 0, 0, 1, 1, 1]).unwrap();
             let f = dynamics::mass_matrix_factor(&model, &d).unwrap();
             osd::task_dynamics(&f, &t.j, t.jdot_v.as_slice(), b.as_slice(), g.as_slice(), reg, &mut td).unwrap();
             let force = &td.lambda * &t.fstar + &td.mu + &td.p;

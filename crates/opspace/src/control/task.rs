@@ -143,6 +143,12 @@ impl FrameTask {
         })
     }
 
+    /// The singularity treatment's workspace of this task at the last tick: the unit scales,
+    /// the directions (columns, by increasing ratio), their ratios and kept weights.
+    pub fn treatment(&self) -> &crate::linalg::SpdTreatmentWork {
+        &self.dynamics.treatment
+    }
+
     /// A 3-D position task of the point `point` of `frame`.
     pub fn position(model: &Model, frame: &str, point: Vec3) -> Result<Self> {
         Self::new(model, frame, point, &[0, 1, 2], None)

@@ -431,7 +431,8 @@ pub struct SpdTreatmentReport {
 /// μ_i/(μ_i + k_e) when damped). Allocates only in [`SpdTreatmentWork::new`].
 #[derive(Clone, Debug)]
 pub struct SpdTreatmentWork {
-    scale: DVector<f64>,
+    /// S: the unit scale of each row (C = S M S).
+    pub scale: DVector<f64>,
     c: DMatrix<f64>,
     vectors: DMatrix<f64>,
     values: DVector<f64>,
