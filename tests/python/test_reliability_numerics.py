@@ -150,6 +150,70 @@ def test_regularization_engages_relative_to_the_task_scale():
         assert flags == [True, True], (q2, flags)
 
 
+def test_the_blend_engages_relative_to_the_task_scale():
+    """The default treatment (blended) of a 2R of point masses and of the same 2R scaled by
+    1000 in length and mass engages at the same configurations, with the same weights: Λ of
+    the big one is exactly 1000 times that of the small one."""
+    small = opspace.Robot.from_dh([dict(a=1.0, mass=1.0, com=[-0.5, 0, 0]), dict(a=1.0, mass=1.0, com=[-0.5, 0, 0])])
+    big = opspace.Robot.from_dh([dict(a=1000.0, mass=1000.0, com=[-500.0, 0, 0]), dict(a=1000.0, mass=1000.0, com=[-500.0, 0, 0])])
+    seen = set()
+    for q2 in (0.5, 0.05, 0.03, 0.02, 1e-2, 1e-3):
+        q, v = np.array([0.3, q2]), np.zeros(2)
+        out = [r.opspace_dynamics(q, v, r.jacobian(q, "ee")[:2], regularization="blended") for r in (small, big)]
+        assert out[0].regularized == out[1].regularized and out[0].singular == out[1].singular, q2
+        # Λ scales with the mass (1000) only: the treatment is the same
+        np.testing.assert_allclose(out[1].Lambda, 1000.0 * out[0].Lambda, rtol=1e-9)
+        seen.add(out[0].regularized)
+    assert seen == {True, False}
+
+
+def test_the_controller_reports_the_singular_directions():
+    """At the stretched 2R the radial direction is singular: the controller says so (one
+    direction, radial, removed entirely); at a regular configuration nothing is reported.
+    On the Panda at q = 0 the reported directions u are the lost ones: Jᵀu = 0."""
+    r = opspace.models.load("planar_2r")
+    c = control.operational_space(r, [control.task("ee", rows=[0, 1], goal=[1.5, 0.5])])
+    c.torque(0.0, np.array([0.3, 1e-6]), np.zeros(2))
+    rep = c.singularity()[0]
+    assert rep["applied"] and rep["singular"] == 1 and rep["dropped"] == 1, rep
+    radial = np.array([np.cos(0.3), np.sin(0.3)])
+    assert abs(abs(rep["directions"][0] @ radial) - 1.0) < 1e-6 and rep["weights"][0] == 0.0, rep
+    c.torque(0.0, np.array([0.3, 1.2]), np.zeros(2))
+    rep = c.singularity()[0]
+    assert not rep["applied"] and rep["singular"] == 0 and rep["directions"].shape == (0, 2)
+    panda = opspace.models.load("panda")
+    q = np.zeros(7)
+    d = panda.opspace_dynamics(q, np.zeros(7), "ee", regularization="blended")
+    J = panda.jacobian(q, "ee")
+    assert d.regularized and d.singular >= 1 and d.singular_directions.shape == (d.singular, 6)
+    for u in d.singular_directions:
+        assert np.linalg.norm(J.T @ u) < 1e-9 * np.linalg.norm(J), (u, J.T @ u)
+    # without a treatment: a typed error naming the Python argument
+    with pytest.raises(opspace.SingularityError, match='regularization="blended"'):
+        panda.opspace_dynamics(q, np.zeros(7), "ee")
+
+
+def test_torque_over_a_sweep_into_the_stretched_2r():
+    """max |Γ| of the default controller (goal 2 cm away) over a sweep of q2 from 1.2 to 0:
+    bounded (the blend's peak, where a direction is partly kept, is the largest), while the
+    exact Λ (regularization=None) grows as 1/q2."""
+    r2 = opspace.models.load("planar_2r")
+    def tau(q2, reg):
+        q = np.array([0.3, q2])
+        x = r2.frame_pose(q, "ee")[:3, 3]
+        t = control.task("ee", rows=[0, 1], goal=x[:2] + 0.02, kp=100.0, kv=20.0, regularization=reg)
+        return float(np.abs(control.operational_space(r2, [t]).torque(0.0, q, np.zeros(2))).max())
+    sweep = np.concatenate([np.geomspace(1.2, 1e-8, 200), [0.0]])
+    blended = np.array([tau(q2, "blended") for q2 in sweep])
+    exact = np.array([tau(q2, None) for q2 in sweep[sweep > 1e-6]])
+    ref = blended[0]
+    k = int(np.argmax(blended))
+    print(f"planar_2r sweep: regular {ref:.3f} N m; blended max {blended.max():.3f} N m at q2 = {sweep[k]:.3g} "
+          f"({blended.max() / ref:.1f}x); exact Λ max {exact.max():.4g} N m at q2 = {sweep[sweep > 1e-6][-1]:.1g}")
+    assert np.all(np.isfinite(blended)) and blended.max() < 50 * ref
+    assert exact.max() > 1e4 * ref
+
+
 # --------------------------------------------------------------------------- the demo on every arm
 
 

@@ -92,7 +92,7 @@ impl PyController {
             d.set_item("singular", r.status.singular)?;
             d.set_item("dropped", r.status.dropped)?;
             d.set_item("min_ratio", r.status.min_ratio)?;
-            let m = r.directions.first().map_or(0, |u| u.len());
+            let m = r.dim;
             let flat: Vec<f64> = r.directions.concat();
             d.set_item("directions", numpy::PyArray1::from_vec(py, flat).reshape([r.directions.len(), m])?)?;
             d.set_item("ratios", PyArray1::from_vec(py, r.ratios))?;

@@ -58,7 +58,7 @@ fn python_text(e: &opspace::Error) -> String {
     use opspace::task::dynamics::SINGULAR_TASK;
     match e {
         opspace::Error::Singular(m) if m.starts_with(SINGULAR_TASK) => {
-            format!("singular: {SINGULAR_TASK}; pass regularization=\"blended\" (the default of control.task), \"damped\" or \"truncated\"")
+            format!("singular: {SINGULAR_TASK}; pass regularization=\"blended\" (the default of control.task), regularization=\"damped\" or regularization=\"truncated\"")
         }
         _ => e.to_string(),
     }

@@ -62,8 +62,9 @@ pub trait Controller: Send {
 /// What the singularity treatment of one task did at the last tick.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TaskSingularity {
-    /// The task's index (decreasing priority).
+    /// The task's index (decreasing priority) and its dimension m.
     pub task: usize,
+    pub dim: usize,
     pub status: crate::task::dynamics::Regularized,
     /// The singular directions (unit vectors in the task's coordinates, by increasing
     /// ratio), their ratios μ/μ_max and the fraction of their inertia the task kept (the
@@ -79,6 +80,7 @@ impl TaskSingularity {
         let k = status.singular;
         TaskSingularity {
             task,
+            dim: w.ratios.len(),
             status,
             directions: (0..k).map(|c| w.directions.column(c).iter().copied().collect()).collect(),
             ratios: w.ratios.iter().take(k).copied().collect(),
