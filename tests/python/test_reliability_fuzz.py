@@ -279,7 +279,6 @@ def run_search(name):
     assert r.returncode == 0 and r.stdout.strip().endswith("OK"), f"{name}: exit code {r.returncode}\n{r.stdout[-3000:]}\n{r.stderr[-5000:]}"
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14: the fuzzed API raises OverflowError / PanicException or aborts")
 @pytest.mark.parametrize("robot_name", ["2r", "panda"])
 def test_fuzzed_calls_raise_only_opspace_errors(robot_name):
     run_search(f"fuzz_calls_{robot_name}")
