@@ -415,6 +415,11 @@ class WholeBodyController(Controller):
     def support_nullspace(self) -> _Array:
         """N_s (nv, nv) of the last tick."""
     @property
+    def internal_tensions(self) -> _Array:
+        """The tensions (N) of the predicted contact forces at the last tick, in the order of ``internal_forces``."""
+    def set_internal_forces(self, values: _ArrayLike) -> None:
+        """Sets the desired tensions (N), in the order of ``internal_forces``."""
+    @property
     def distribution_status(self) -> Dict[str, Any]:
         """The contact-wrench QP's report at the last tick: sweeps, converged, active, max_violation."""
 
@@ -494,9 +499,10 @@ def whole_body_controller(
     contacts: List[Any],
     tasks: List[Any],
     posture: Optional[Any] = None,
-    internal_forces: Optional[Dict[str, Any]] = None,
+    internal_forces: Optional[Any] = None,
+    margins: Optional[Dict[str, float]] = None,
 ) -> WholeBodyController:
-    """The whole-body controller: Contact objects, Task/ComTask objects (decreasing priority), a Posture and the distribution's margins."""
+    """The whole-body controller: Contact objects, Task/ComTask objects (decreasing priority), a Posture, desired internal tensions and the distribution's margins."""
 
 def opspace_controller(
     robot: Robot,

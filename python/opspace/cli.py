@@ -362,7 +362,41 @@ def tracking_errors(log, kp=DEMO_KP, kv=DEMO_KV):
     return float(np.sqrt(np.mean(e**2))), float(np.max(e)), dev, float(e[0])
 
 
+#: The floating-base robots of the whole-body demo (opspace.wholebody.demo).
+WHOLE_BODY_ROBOTS = ("talos", "solo12")
+
+
+def _whole_body_demo(args) -> int:
+    """``demo --robot talos|solo12``: the whole-body scenes in MuJoCo (opspace.wholebody)."""
+    if args.frame is not None or args.controller is not None or args.engine not in (None, "mujoco"):
+        raise CliError(f"--robot {args.robot} runs the whole-body controller in MuJoCo: --frame, --controller and --engine do not apply")
+    try:
+        from .wholebody import scene
+
+        scene.erd_root()
+    except RuntimeError as e:
+        raise CliError(str(e)) from None
+    from .wholebody import demo
+
+    duration = demo.DURATION if args.duration is None else args.duration
+    _make_out(args.out)
+    demo.run(args.robot, duration, args.out, progress=Progress(duration))
+    return 0
+
+
+def _make_out(out):
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as e:
+        raise CliError(f"cannot create the output folder {out}: {e.strerror}") from None
+
+
 def cmd_demo(args) -> int:
+    if args.urdf is None and args.robot in WHOLE_BODY_ROBOTS:
+        return _whole_body_demo(args)
+    args.duration = 5.0 if args.duration is None else args.duration
+    args.controller = "decoupled" if args.controller is None else args.controller
+    args.engine = "builtin" if args.engine is None else args.engine
     if args.urdf is not None:
         if args.frame is None:
             raise CliError("--urdf needs --frame NAME (the task frame)")
@@ -378,10 +412,7 @@ def cmd_demo(args) -> int:
     if robot.floating_base:
         raise CliError("the demo drives fixed-base arms; load the URDF without --floating-base")
     out = args.out
-    try:
-        os.makedirs(out, exist_ok=True)
-    except OSError as e:
-        raise CliError(f"cannot create the output folder {out}: {e.strerror}") from None
+    _make_out(out)
     try:
         from . import viewer as _viewer
 
@@ -522,15 +553,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("demo", help="closed-loop simulation: plots and a 3D animation (HTML)")
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--robot", default=DEFAULT_ROBOT, help=f"a built-in robot (default {DEFAULT_ROBOT})")
+    g.add_argument("--robot", default=DEFAULT_ROBOT, help=f"a built-in robot (default {DEFAULT_ROBOT}), or "
+                   + " or ".join(WHOLE_BODY_ROBOTS) + " (example-robot-data): whole-body control on the floor in MuJoCo")
     g.add_argument("--urdf", metavar="PATH", help="a URDF file instead of a built-in robot (needs --frame)")
     p.add_argument("--frame", metavar="NAME", help="the task frame (default for built-ins: the end effector)")
     p.add_argument("--floating-base", action="store_true", help="load the URDF with a floating base")
     p.add_argument("--balance-inertia", action="store_true", help="replace non-physical URDF link inertias by tr(I)/3")
-    p.add_argument("--duration", type=_positive_seconds, default=5.0, metavar="S", help="simulated seconds (default 5)")
-    p.add_argument("--controller", choices=list(CONTROLLERS), default="decoupled",
-                   help="; ".join(f"{k}: {v}" for k, v in CONTROLLERS.items()))
-    p.add_argument("--engine", choices=["builtin", "mujoco"], default="builtin",
+    p.add_argument("--duration", type=_positive_seconds, default=None, metavar="S",
+                   help="simulated seconds (default 5; talos, solo12: 10 after 1 s of settling)")
+    p.add_argument("--controller", choices=list(CONTROLLERS), default=None,
+                   help="(default decoupled) " + "; ".join(f"{k}: {v}" for k, v in CONTROLLERS.items()))
+    p.add_argument("--engine", choices=["builtin", "mujoco"], default=None,
                    help="builtin: opspace's simulator (default); mujoco: MuJoCo with a floor (URDF robots)")
     p.add_argument("--out", default="opspace-out", metavar="DIR", help="output folder (default opspace-out)")
     p.set_defaults(func=cmd_demo)

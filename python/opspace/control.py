@@ -37,6 +37,7 @@ from ._core import Controller, OrientationTrajectory, Trajectory, WholeBodyContr
 from ._errors import InvalidArgumentError
 
 _T, _R, _P, _F = _D["task"], _D["regularization"], _D["posture"], _D["force"]
+_C, _CT = _D["contact"], _D["com_task"]
 
 
 @dataclass(frozen=True, repr=False)
@@ -141,13 +142,13 @@ class Contact(_args.Typed):
     J_s q̈ + J̇_s q̇ = −k_v J_s q̇ − k_p e_s (0: the rigid-support model)."""
 
     frame: Union[str, int]
-    kind: str = "point"
-    friction: float = 0.7
+    kind: str = _C["kind"]
+    friction: float = _C["friction"]
     point: Optional[Tuple[float, float, float]] = None
     size: Optional[Tuple[float, float]] = None
     normal: Optional[Tuple[float, float, float]] = None
-    kp: float = 0.0
-    kv: float = 0.0
+    kp: float = _C["kp"]
+    kv: float = _C["kv"]
 
     def __post_init__(self):
         _args.one_of(self, "frame", (str, int), "a frame name (str) or index (int)", optional=False)
@@ -167,9 +168,9 @@ class ComTask(_args.Typed):
 
     goal: Optional[Tuple[float, ...]] = None
     trajectory: Optional[Trajectory] = None
-    kp: float = _T["kp"]
-    kv: float = _T["kv"]
-    rows: Tuple[int, ...] = (0, 1, 2)
+    kp: float = _CT["kp"]
+    kv: float = _CT["kv"]
+    rows: Tuple[int, ...] = _CT["rows"]
 
     def __post_init__(self):
         if (self.goal is None) == (self.trajectory is None):
@@ -186,15 +187,26 @@ task, posture, force = Task, Posture, Force
 contact, com_task = Contact, ComTask
 
 
-def whole_body(robot, contacts, tasks, posture=None, internal_forces=None):
+def whole_body(robot, contacts, tasks, posture=None, internal_forces=None, margins=None):
     """The whole-body controller (docs/whole_body.md) on the floating-base estimate
     ``robot``: supports ``contacts`` (:class:`Contact`), ``tasks`` (:class:`Task`,
     :class:`ComTask`) in decreasing strict priority, a ``posture`` in the remaining null
-    space, and the contact-wrench distribution's margins ``internal_forces`` (None: the
-    defaults; or a dict of ``min_normal_fraction``, ``friction``, ``cop``,
-    ``moment_length``). Returns a :class:`WholeBodyController`; its ``contact_forces``,
-    ``task_lambda(k)``, ``task_jacobian(k)`` describe the last tick."""
-    return whole_body_controller(robot, list(contacts), list(tasks), posture, internal_forces)
+    space.
+
+    ``internal_forces``: desired tensions of the virtual linkage between supports (Sentis,
+    Park & Khatib 2010), ``{(a, b): t}`` or ``[(a, b, t)]`` with a, b contacts (their index
+    in ``contacts`` or their frame name) and t in N: t_ab = ½ (f_b − f_a)·e_ab of the
+    ground's forces f at the contacts' points, e_ab the unit vector from a to b (> 0: the
+    ground pulls the supports apart). They change the contact forces only, not the motion;
+    ``set_internal_forces(values)`` changes them between ticks, ``internal_tensions`` reads
+    the predicted ones. None: the least-norm distribution (docs/whole_body.md §4).
+
+    ``margins``: the distribution's constraint margins, a dict of ``min_normal_fraction``,
+    ``friction``, ``cop``, ``moment_length`` (missing keys: ``_core.defaults()["margins"]``).
+
+    Returns a :class:`WholeBodyController`; its ``contact_forces``, ``task_lambda(k)``,
+    ``task_jacobian(k)`` describe the last tick."""
+    return whole_body_controller(robot, list(contacts), list(tasks), posture, internal_forces, margins)
 
 
 def operational_space(robot, tasks, posture=None, force=None):

@@ -74,3 +74,55 @@ def test_whole_body_errors_are_specific():
         control.whole_body(r, [control.contact(f, friction=-1.0) for f in ["FL_FOOT", "FR_FOOT", "HL_FOOT"]], [])
     with pytest.raises(opspace.InvalidArgumentError, match="internal_forces"):
         control.whole_body(r, [control.contact(f) for f in ["FL_FOOT", "FR_FOOT", "HL_FOOT"]], [], internal_forces=dict(bogus=1))
+    with pytest.raises(opspace.InvalidArgumentError, match="margins: unknown key 'bogus'"):
+        control.whole_body(r, [control.contact(f) for f in ["FL_FOOT", "FR_FOOT", "HL_FOOT"]], [], margins=dict(bogus=1))
+
+
+@pytest.mark.parametrize("spec, match", [
+    ({("FL_FOOT", "FL_FOOT"): 1.0}, "two different contacts"),
+    ({("FL_FOOT", "base_link"): 1.0}, "'base_link' is not one of the contacts"),
+    ({(0, 7): 1.0}, "index 7 out of range"),
+    ([("FL_FOOT", "FR_FOOT", 1.0), (1, 0, 2.0)], "given twice"),
+    ([(0, 1, 1.0), (0, 2, 1.0), (1, 2, 1.0), (0, 1, 1.0)], "3 internal forces"),
+    ({("FL_FOOT", "FR_FOOT"): "strong"}, "must be a number"),
+    ([1.0, 2.0], "expected desired tensions"),
+])
+def test_internal_force_errors_are_specific(spec, match):
+    r = opspace.Robot.from_urdf(erd_urdf("solo12"), floating_base=True)
+    with pytest.raises(opspace.InvalidArgumentError, match=match):
+        control.whole_body(r, [control.contact(f) for f in ["FL_FOOT", "FR_FOOT", "HL_FOOT"]], [], internal_forces=spec)
+
+
+def test_desired_tensions_of_the_predicted_forces_on_solo12():
+    """Four point feet (6 internal forces; three tensions given): the predicted ground
+    forces have the desired tensions ½ (f_b − f_a)·e_ab, the same resultant as without them
+    (the motion is the same), and set_internal_forces changes them."""
+    from opspace import wholebody
+
+    sc = wholebody.solo12()  # standing (SRDF), feet on the floor
+    r, q = sc.robot, sc.q0
+    feet = list(wholebody.SOLO_FEET)
+    v = np.zeros(r.nv)
+    cs = [control.contact(f, friction=100.0) for f in feet]  # no cone in the way
+    task = [control.task("base_link", goal=r.frame_pose(q, "base_link")[:3, 3])]
+    margins = dict(min_normal_fraction=0.0)
+    pairs = [(0, 1), (0, 2), (1, 3)]
+    want = np.array([3.0, -2.0, 1.5])
+    c = control.whole_body(r, cs, task, internal_forces=[(a, b, x) for (a, b), x in zip(pairs, want)], margins=margins)
+    c0 = control.whole_body(r, cs, task, margins=margins)
+    tau, tau0 = c.torque(0.0, q, v), c0.torque(0.0, q, v)
+    p = [r.frame_pose(q, f)[:3, 3] for f in feet]
+    f, f0 = np.array(c.contact_forces), np.array(c0.contact_forces)
+
+    def tensions(f):
+        return np.array([0.5 * (f[b] - f[a]) @ (p[b] - p[a]) / np.linalg.norm(p[b] - p[a]) for a, b in pairs])
+
+    np.testing.assert_allclose(tensions(f), want, atol=1e-9)
+    np.testing.assert_allclose(c.internal_tensions, want, atol=1e-9)
+    np.testing.assert_allclose(f.sum(axis=0), f0.sum(axis=0), atol=1e-9)
+    assert np.abs(tau - tau0).max() > 1e-3
+    c.set_internal_forces([0.0, 0.0, 0.0])
+    c.torque(0.0, q, v)
+    np.testing.assert_allclose(tensions(np.array(c.contact_forces)), 0.0, atol=1e-9)
+    with pytest.raises(opspace.ShapeError):
+        c.set_internal_forces([1.0])

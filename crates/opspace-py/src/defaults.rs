@@ -69,7 +69,8 @@ pub fn integrator_name(i: Integrator) -> &'static str {
 }
 
 /// `defaults()`: {"task": {...}, "regularization": {...}, "posture": {...},
-/// "force": {...}, "plane": {...}, "sim": {...}, "ik": {...}}, the default
+/// "force": {...}, "contact": {...}, "com_task": {...}, "margins": {...}, "plane": {...},
+/// "sim": {...}, "ik": {...}}, the default
 /// options of the Python API (read by `opspace.control` and `opspace.sim`).
 #[pyfunction]
 pub fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
@@ -96,6 +97,23 @@ pub fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     out.set_item("regularization", group(&[("threshold", f(REGULARIZATION_THRESHOLD)), ("k", f(REGULARIZATION_K))])?)?;
     out.set_item("posture", group(&[("kp", f(POSTURE_KP)), ("kv", f(POSTURE_KV))])?)?;
     out.set_item("force", group(&[("kpf", f(FORCE_KPF)), ("kif", f(FORCE_KIF)), ("kvf", f(FORCE_KVF)), ("contact", u(FORCE_CONTACT))])?)?;
+    // the whole-body layer's: the core's constants and Margins::default()
+    {
+        use opspace::control::{com_task, contact, Margins};
+        out.set_item(
+            "contact",
+            group(&[("kind", "point".into_pyobject(py)?.into_any()), ("friction", f(contact::DEFAULT_FRICTION)), ("kp", f(contact::DEFAULT_KP)), ("kv", f(contact::DEFAULT_KV))])?,
+        )?;
+        out.set_item(
+            "com_task",
+            group(&[("kp", f(com_task::DEFAULT_KP)), ("kv", f(com_task::DEFAULT_KV)), ("rows", pyo3::types::PyTuple::new(py, com_task::DEFAULT_ROWS)?.into_any())])?,
+        )?;
+        let m = Margins::default();
+        out.set_item(
+            "margins",
+            group(&[("min_normal_fraction", f(m.min_normal_fraction)), ("friction", f(m.friction)), ("cop", f(m.cop)), ("moment_length", f(m.moment_length))])?,
+        )?;
+    }
     out.set_item("plane", group(&[("stiffness", f(PLANE_STIFFNESS)), ("damping", f(PLANE_DAMPING)), ("friction", f(PLANE_FRICTION))])?)?;
     let s = sim();
     out.set_item(

@@ -6,7 +6,7 @@ use crate::convert::{dyn_vec_arg, frame_arg, input, invalid, matrix_arg, prepare
 use crate::robot::PyRobot;
 use nalgebra::{DMatrix, DVector};
 use numpy::{PyArray1, PyArray2, PyArrayDyn};
-use opspace::control::{ComTask, Contact, ContactKind, Controller, Margins, WholeBodyController, WholeBodyTask};
+use opspace::control::{ComTask, Contact, ContactKind, Controller, Margins, Tension, WholeBodyController, WholeBodyTask};
 use opspace::kinematics::{self, Expressed};
 use opspace::model::Model;
 use pyo3::prelude::*;
@@ -126,6 +126,22 @@ impl PyWholeBody {
     fn support_nullspace<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         Ok(mat(py, &self.lock()?.support.support.nullspace))
     }
+    /// The tensions (N) of the predicted contact forces at the last tick, in the order of
+    /// `internal_forces` (t_ab = ½ (f_b − f_a)·e_ab, e_ab the unit vector from a to b).
+    #[getter]
+    fn internal_tensions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let c = self.lock()?;
+        Ok(PyArray1::from_slice(py, c.distribution.tensions.as_ref().map(|t| t.measured.as_slice()).unwrap_or(&[])))
+    }
+    /// Sets the desired tensions (N), in the order of `internal_forces` (between ticks).
+    fn set_internal_forces(&self, values: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = dyn_vec_arg("internal_forces", values)?;
+        let mut c = self.lock()?;
+        match c.distribution.tensions.as_mut() {
+            Some(t) => t.set_values(&v).py(),
+            None => Err(invalid("set_internal_forces: the controller was built without internal_forces".into())),
+        }
+    }
     /// The distribution QP's report at the last tick: dict(sweeps, converged, active, max_violation).
     #[getter]
     fn distribution_status<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -139,17 +155,75 @@ impl PyWholeBody {
     }
 }
 
+/// One end of a tension: a contact's index in the list, or the name of its frame.
+fn tension_end(model: &Model, contacts: &[Contact], end: &Bound<'_, PyAny>) -> PyResult<usize> {
+    if let Ok(i) = end.extract::<usize>() {
+        return if i < contacts.len() { Ok(i) } else { Err(invalid(format!("internal_forces: contact index {i} out of range ({} contacts)", contacts.len()))) };
+    }
+    let f = frame_arg(model, end)?;
+    contacts.iter().position(|c| c.frame == f).ok_or_else(|| invalid(format!("internal_forces: '{}' is not one of the contacts", model.frames[f].name)))
+}
+
+/// The desired tensions: a mapping {(a, b): t} or a sequence of (a, b, t), a and b contacts
+/// (index or frame name), t in N.
+fn tensions_arg(model: &Model, contacts: &[Contact], spec: &Bound<'_, PyAny>) -> PyResult<Vec<Tension>> {
+    let msg = "internal_forces: expected desired tensions {(contact_a, contact_b): tension} or [(contact_a, contact_b, tension)] (the distribution's margins go to margins=)";
+    let items: Vec<(Bound<'_, PyAny>, Bound<'_, PyAny>, Bound<'_, PyAny>)> = if let Ok(d) = spec.cast::<PyDict>() {
+        let mut v = Vec::new();
+        for (k, val) in d.iter() {
+            let (a, b): (Bound<'_, PyAny>, Bound<'_, PyAny>) = k.extract().map_err(|_| invalid(format!("{msg}; got the key {k}")))?;
+            v.push((a, b, val));
+        }
+        v
+    } else {
+        let mut v = Vec::new();
+        for it in spec.try_iter().map_err(|_| invalid(msg.into()))? {
+            let it = it?;
+            v.push(it.extract().map_err(|_| invalid(format!("{msg}; got {it}")))?);
+        }
+        v
+    };
+    let mut out = Vec::new();
+    for (a, b, t) in items {
+        let value: f64 = t.extract().map_err(|_| invalid(format!("internal_forces: a tension must be a number (N), got {t}")))?;
+        out.push(Tension { a: tension_end(model, contacts, &a)?, b: tension_end(model, contacts, &b)?, value });
+    }
+    Ok(out)
+}
+
+/// The distribution's margins from a dict (missing keys: the core's defaults).
+fn margins_arg(f: &Bound<'_, PyDict>) -> PyResult<Margins> {
+    let dm = Margins::default();
+    for k in f.keys() {
+        let k: String = k.extract()?;
+        if !["min_normal_fraction", "friction", "cop", "moment_length"].contains(&k.as_str()) {
+            return Err(invalid(format!("margins: unknown key '{k}' (known: min_normal_fraction, friction, cop, moment_length)")));
+        }
+    }
+    let get = |k: &str, dflt: f64| -> PyResult<f64> { Ok(f.get_item(k)?.map(|x| x.extract::<f64>()).transpose()?.unwrap_or(dflt)) };
+    let m = Margins {
+        min_normal_fraction: get("min_normal_fraction", dm.min_normal_fraction)?,
+        friction: get("friction", dm.friction)?,
+        cop: get("cop", dm.cop)?,
+        moment_length: get("moment_length", dm.moment_length)?,
+    };
+    m.validate().py()?;
+    Ok(m)
+}
+
 /// The whole-body controller: supports (contact dicts), tasks (frame-task and com-task
-/// dicts, decreasing priority), a posture dict, and the distribution's margins.
+/// dicts, decreasing priority), a posture dict, the desired internal tensions, and the
+/// distribution's margins.
 #[pyfunction]
-#[pyo3(signature = (robot, contacts, tasks, posture=None, internal_forces=None))]
+#[pyo3(signature = (robot, contacts, tasks, posture=None, internal_forces=None, margins=None))]
 pub fn whole_body_controller(
     py: Python<'_>,
     robot: &Bound<'_, PyRobot>,
     contacts: &Bound<'_, PyList>,
     tasks: &Bound<'_, PyList>,
     posture: Option<&Bound<'_, PyAny>>,
-    internal_forces: Option<&Bound<'_, PyDict>>,
+    internal_forces: Option<&Bound<'_, PyAny>>,
+    margins: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyWholeBody>> {
     let m = crate::control::robot_model(robot);
     let nv = m.nv;
@@ -157,6 +231,10 @@ pub fn whole_body_controller(
     for c in contacts.iter() {
         cs.push(contact_arg(&m, &c)?);
     }
+    let tensions = match internal_forces {
+        Some(spec) if !spec.is_none() => tensions_arg(&m, &cs, spec)?,
+        _ => Vec::new(),
+    };
     let mut w = WholeBodyController::new(m.clone(), cs).py()?;
     for t in tasks.iter() {
         let is_com = t.get_type().name()?.to_string() == "ComTask";
@@ -168,23 +246,11 @@ pub fn whole_body_controller(
             w = w.with_posture(crate::control::posture(p)?).py()?;
         }
     }
-    if let Some(f) = internal_forces {
-        let dm = Margins::default();
-        for k in f.keys() {
-            let k: String = k.extract()?;
-            if !["min_normal_fraction", "friction", "cop", "moment_length"].contains(&k.as_str()) {
-                return Err(invalid(format!("internal_forces: unknown key '{k}' (known: min_normal_fraction, friction, cop, moment_length)")));
-            }
-        }
-        let get = |k: &str, dflt: f64| -> PyResult<f64> { Ok(f.get_item(k)?.map(|x| x.extract::<f64>()).transpose()?.unwrap_or(dflt)) };
-        w.distribution.margins = Margins {
-            min_normal_fraction: get("min_normal_fraction", dm.min_normal_fraction)?,
-            friction: get("friction", dm.friction)?,
-            cop: get("cop", dm.cop)?,
-            moment_length: get("moment_length", dm.moment_length)?,
-        };
-        w.distribution.margins.validate().py()?;
+    if let Some(f) = margins {
+        w.distribution.margins = margins_arg(f)?;
     }
+    let WholeBodyController { distribution, contacts, .. } = &mut w;
+    distribution.set_tensions(contacts, &tensions).py()?;
     let inner = Arc::new(Mutex::new(w));
     let base = PyController::new(Box::new(Shared(inner.clone())), "whole_body", nv);
     Py::new(py, (PyWholeBody { inner }, base))

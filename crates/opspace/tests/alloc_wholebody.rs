@@ -1,11 +1,12 @@
 //! A whole-body control tick allocates nothing after set-up (a counting global
 //! allocator; its own test binary): supports, the contact-consistent hierarchy with a CoM
-//! and a frame task, the posture, the wrench distribution QP.
+//! and a frame task, the posture, the wrench distribution QP, with and without a desired
+//! internal tension.
 
 mod common;
 
 use common::legged_tree;
-use opspace::control::{ComTask, Contact, ContactKind, Controller, FrameTask, Posture, WholeBodyController, WholeBodyTask};
+use opspace::control::{ComTask, Contact, ContactKind, Controller, FrameTask, Posture, Tension, WholeBodyController, WholeBodyTask};
 use opspace::spatial::Vec3;
 use std::sync::atomic::Ordering;
 
@@ -16,8 +17,9 @@ static A: common::alloc::Counting = common::alloc::Counting;
 #[test]
 fn whole_body_tick_allocates_nothing() {
     common::alloc::track_this_thread();
-    let mut done = 0;
+    let (mut done, mut with_tension) = (0, 0);
     for seed in 0..40 {
+        let tension = seed % 2 == 1;
         let m = legged_tree(seed);
         if m.frame_id("foot2").is_err() || m.nv < 18 {
             continue;
@@ -38,6 +40,10 @@ fn whole_body_tick_allocates_nothing() {
             .unwrap()
             .with_posture(Posture::new(&q, 10.0, 5.0).unwrap())
             .unwrap();
+        if tension {
+            let WholeBodyController { distribution, contacts, .. } = &mut c;
+            distribution.set_tensions(contacts, &[Tension { a: 0, b: 1, value: 5.0 }]).unwrap();
+        }
         let mut tau = vec![0.0; m.nv];
         let mut t = 0.0;
         if c.torque(t, &q, &v, &mut tau).is_err() {
@@ -48,8 +54,9 @@ fn whole_body_tick_allocates_nothing() {
             t += 1e-3;
             c.torque(t, &q, &v, &mut tau).unwrap();
         }
-        assert_eq!(ALLOCS.load(Ordering::SeqCst) - before, 0, "seed {seed}: whole-body tick");
+        assert_eq!(ALLOCS.load(Ordering::SeqCst) - before, 0, "seed {seed}: whole-body tick (tension: {tension})");
         done += 1;
+        with_tension += tension as usize;
     }
-    assert!(done >= 3, "only {done} trees");
+    assert!(done >= 3 && with_tension >= 1, "only {done} trees, {with_tension} with a tension");
 }

@@ -250,3 +250,73 @@ fn whole_body_torque_gives_the_task_acceleration_the_predicted_forces_and_ignore
     }
     assert!(checked > 15, "only {checked} trees checked");
 }
+
+/// Desired internal tensions (virtual linkage, control/tension.rs): with a tension between a
+/// surface and a point contact the controller's torque, fed to the independent KKT system,
+/// gives the same q̈ (so every task acceleration, ẍ = F*) as without it, contact forces whose
+/// tension ½ (f_b − f_a)·e_ab is the desired one, and those forces are the predicted ones.
+#[test]
+fn desired_tensions_are_tracked_without_changing_the_motion() {
+    use opspace::control::Tension;
+    let mut checked = 0;
+    for seed in 0..SEEDS {
+        let m = legged_tree(seed);
+        if m.frame_id("foot2").is_err() || m.nv < 16 {
+            continue;
+        }
+        let mut rng = Rng::new(2100 + seed);
+        let q = m.random_configuration(seed);
+        let v = random_v(&m, &mut rng);
+        let (fa, fb) = (m.frame_id("foot0").unwrap(), m.frame_id("foot1").unwrap());
+        let point = Vec3::new(0.01, -0.02, 0.03);
+        let build = |tension: Option<f64>| -> WholeBodyController {
+            let cs = vec![
+                Contact::new(&m, "foot0", ContactKind::Surface { size: None }, 1e3, None).unwrap(),
+                Contact::new(&m, "foot1", ContactKind::Point, 1e3, Some(point)).unwrap(),
+            ];
+            let task = FrameTask::position(&m, "foot2", Vec3::zeros()).unwrap().with_goal(&[0.1, 0.2, 0.3]).unwrap();
+            let mut w = WholeBodyController::new(m.clone(), cs).unwrap().with_task(WholeBodyTask::Frame(task)).unwrap();
+            w = w.with_posture(Posture::new(&q, 30.0, 8.0).unwrap()).unwrap();
+            w.distribution.margins.min_normal_fraction = -1e9; // no inequality in the way
+            if let Some(t) = tension {
+                let WholeBodyController { distribution, contacts, .. } = &mut w;
+                distribution.set_tensions(contacts, &[Tension { a: 0, b: 1, value: t }]).unwrap();
+            }
+            w
+        };
+        let desired = 40.0 * (rng.uniform() - 0.5);
+        let (mut c0, mut c1) = (build(None), build(Some(desired)));
+        let (mut g0, mut g1) = (vec![0.0; m.nv], vec![0.0; m.nv]);
+        if c0.torque(0.0, &q, &v, &mut g0).is_err() || c1.torque(0.0, &q, &v, &mut g1).is_err() {
+            continue; // a singular task or supports that do not hold the base on this tree
+        }
+        let mut d = Data::new(&m);
+        kinematics::forward_kinematics_with_velocity(&m, &mut d, &q, &v).unwrap();
+        dynamics::crba(&m, &mut d, &q).unwrap();
+        let a = d.dynamics.mass_matrix.clone();
+        let ea = a.clone().symmetric_eigen().eigenvalues;
+        let es = c0.support.support.lambda_inv.clone().symmetric_eigen().eigenvalues;
+        if !(ea.min() > 0.0 && es.min() > 0.0) || ea.max() / ea.min() > 1e10 || es.max() / es.min() > 1e8 {
+            continue; // a (nearly) massless subtree or (nearly) dependent supports
+        }
+        dynamics::rnea(&m, &mut d, &q, &v, &vec![0.0; m.nv], None).unwrap();
+        let bg = d.dynamics.tau.clone();
+        let (qdd0, f0) = constrained_forward_dynamics(&a, &bg, &c0.js, &c0.hs, &g0);
+        let (qdd1, f1) = constrained_forward_dynamics(&a, &bg, &c1.js, &c1.hs, &g1);
+        let scale = 1.0 + qdd0.amax();
+        close(qdd1.as_slice(), qdd0.as_slice(), 1e-6 * scale, &format!("seed {seed}: q̈ unchanged by the tension"));
+        let WholeBodyTask::Frame(t) = &c1.tasks[0] else { unreachable!() };
+        close((&t.j * &qdd1 + &t.jdot_v).as_slice(), t.fstar.as_slice(), 1e-6, &format!("seed {seed}: ẍ = F* with the tension"));
+        close((-&f1).as_slice(), c1.contact_wrenches.as_slice(), 1e-6, &format!("seed {seed}: predicted wrenches"));
+        // the tension of the KKT forces (ground on robot = −f): ½ (f_b − f_a)·e_ab
+        let pa = kinematics::frame_pose(&m, &d, fa).unwrap().trans;
+        let pb = kinematics::frame_pose(&m, &d, fb).unwrap().act_point(&point);
+        let e = (pb - pa).normalize();
+        let tension = |f: &DVector<f64>| -> f64 { 0.5 * (0..3).map(|k| (-f[6 + k] + f[k]) * e[k]).sum::<f64>() };
+        close(&[tension(&f1)], &[desired], 1e-6, &format!("seed {seed}: tension"));
+        close(&[c1.distribution.tensions.as_ref().unwrap().measured[0]], &[desired], 1e-9, &format!("seed {seed}: reported tension"));
+        assert!((tension(&f0) - desired).abs() > 1e-6 || desired.abs() < 1e-6, "seed {seed}: the default distribution has the desired tension already");
+        checked += 1;
+    }
+    assert!(checked > 10, "only {checked} trees checked");
+}

@@ -10,6 +10,13 @@ use crate::kinematics;
 use crate::model::Model;
 use nalgebra::{DMatrix, DVector};
 
+/// Default gains of a centre-of-mass task (the `opspace.control.ComTask` defaults, through
+/// `opspace._core.defaults()`).
+pub const DEFAULT_KP: f64 = 100.0;
+pub const DEFAULT_KV: f64 = 20.0;
+/// Default rows: all three world axes.
+pub const DEFAULT_ROWS: [usize; 3] = [0, 1, 2];
+
 pub struct ComTask {
     rows: Vec<usize>,
     target: Box<dyn Trajectory>,
@@ -33,7 +40,7 @@ pub struct ComTask {
 
 impl ComTask {
     /// A task on the world rows `rows` (increasing, a subset of {0, 1, 2}); the goal
-    /// defaults to the origin (set it); gains default to k_p = 100, k_v = 20.
+    /// defaults to the origin (set it); gains default to [`DEFAULT_KP`], [`DEFAULT_KV`].
     pub fn new(model: &Model, rows: &[usize]) -> Result<Self> {
         if rows.is_empty() || rows.iter().any(|&r| r > 2) || rows.windows(2).any(|w| w[0] >= w[1]) {
             return Err(Error::invalid("com task rows", format!("increasing distinct axes among 0, 1, 2, got {rows:?}")));
@@ -42,8 +49,8 @@ impl ComTask {
         Ok(ComTask {
             rows: rows.to_vec(),
             target: Box::new(Constant(vec![0.0; m])),
-            kp: 100.0,
-            kv: 20.0,
+            kp: DEFAULT_KP,
+            kv: DEFAULT_KV,
             m,
             j: DMatrix::zeros(m, n),
             jdot_v: DVector::zeros(m),

@@ -19,9 +19,10 @@
 //! min ½‖ξ‖² s.t. C S⁻¹ Z ξ ≤ d − C S⁻¹ w̃_p, solved by [`crate::linalg::Hildreth`].
 
 use crate::error::{Error, Result};
-use crate::linalg::{Hildreth, QpStatus};
+use super::tension::{Tension, TensionRows};
+use crate::linalg::{orthonormal_complement, Hildreth, QpStatus};
 use crate::model::Model;
-use crate::spatial::{Mat3, Vec3};
+use crate::spatial::{Transform, Vec3};
 use nalgebra::{DMatrix, DVector};
 
 /// The kind of a support.
@@ -32,6 +33,12 @@ pub enum ContactKind {
     /// centre-of-pressure constraint (None: no such constraint).
     Surface { size: Option<(f64, f64)> },
 }
+
+/// Defaults of a support (the `opspace.control.Contact` defaults, through
+/// `opspace._core.defaults()`): Coulomb μ, and no contact stabilization.
+pub const DEFAULT_FRICTION: f64 = 0.7;
+pub const DEFAULT_KP: f64 = 0.0;
+pub const DEFAULT_KV: f64 = 0.0;
 
 /// A support of the robot on the ground.
 #[derive(Clone, Debug)]
@@ -68,7 +75,7 @@ impl Contact {
         if matches!(kind, ContactKind::Surface { .. }) && point != Vec3::zeros() {
             return Err(Error::invalid("contact point", "a surface contact acts at its frame's origin (move the frame instead)"));
         }
-        Ok(Contact { frame, kind, friction, point, normal: Vec3::z(), kp: 0.0, kv: 0.0 })
+        Ok(Contact { frame, kind, friction, point, normal: Vec3::z(), kp: DEFAULT_KP, kv: DEFAULT_KV })
     }
 
     /// Rows of this support in J_s: 3 (point) or 6 (surface).
@@ -137,9 +144,11 @@ pub struct Distribution {
     pub normal: Vec<f64>,
     /// The QP's report at the last call.
     pub status: QpStatus,
+    /// Desired internal tensions (virtual linkage; `tension.rs`), if any.
+    pub tensions: Option<TensionRows>,
     b: DMatrix<f64>,    // S⁻¹ J_{s,b} (ms × 6)
     btb: DMatrix<f64>,  // BᵀB (6 × 6), its Cholesky in place
-    p: DMatrix<f64>,    // I − B(BᵀB)⁻¹Bᵀ (ms × ms)
+    p: Vec<f64>,        // a column of I − B(BᵀB)⁻¹Bᵀ (ms)
     z: DMatrix<f64>,    // orthonormal internal basis (ms × k)
     c: DMatrix<f64>,    // constraint rows on w (r × ms)
     d: DVector<f64>,
@@ -162,9 +171,10 @@ impl Distribution {
             s: DVector::from_element(ms, 1.0),
             normal: vec![0.0; contacts.len()],
             status: QpStatus::default(),
+            tensions: None,
             b: DMatrix::zeros(ms, 6),
             btb: DMatrix::zeros(6, 6),
-            p: DMatrix::zeros(ms, ms),
+            p: vec![0.0; ms],
             z: DMatrix::zeros(ms, k),
             c: DMatrix::zeros(r, ms),
             d: DVector::zeros(r),
@@ -178,11 +188,12 @@ impl Distribution {
     }
 
     /// The constraint rows C w ≤ d on the robot-on-ground wrenches w (C = −C_ground).
-    fn constraints(&mut self, contacts: &[Contact], rots: &[Mat3], weight: f64) {
+    fn constraints(&mut self, contacts: &[Contact], poses: &[Transform], weight: f64) {
         self.c.fill(0.0);
         let f_min = self.margins.min_normal_fraction * weight / contacts.len() as f64;
         let (mut row, mut o) = (0, 0);
-        for (ct, r) in contacts.iter().zip(rots) {
+        for (ct, x) in contacts.iter().zip(poses) {
+            let r = &x.rot;
             let (n, t1, t2) = match ct.kind {
                 ContactKind::Point => {
                     let n = ct.normal.normalize();
@@ -243,53 +254,23 @@ impl Distribution {
         }
     }
 
-    /// Z: an orthonormal basis of the internal directions, by Gram–Schmidt over the
-    /// columns of P = I − B(BᵀB)⁻¹Bᵀ (needs `b` and the Cholesky factor of BᵀB in `btb`).
-    fn internal_basis(&mut self) {
-        let ms = self.ms;
-        // internal basis Z: Gram–Schmidt over the columns of P = I − B(BᵀB)⁻¹Bᵀ
-        let k = self.z.ncols();
-        let mut found = 0;
-        for col in 0..ms {
-            if found == k {
-                break;
-            }
-            // P e_col = e_col − B (BᵀB)⁻¹ B[col, :]ᵀ
-            for j in 0..6 {
-                self.r6[j] = self.b[(col, j)];
-            }
-            crate::linalg::chol_solve(self.btb.as_slice(), 6, self.r6.as_mut_slice());
-            for i in 0..ms {
-                let mut s = if i == col { 1.0 } else { 0.0 };
-                for j in 0..6 {
-                    s -= self.b[(i, j)] * self.r6[j];
-                }
-                self.p[(i, found)] = s;
-            }
-            for prev in 0..found {
-                let dot: f64 = (0..ms).map(|i| self.z[(i, prev)] * self.p[(i, found)]).sum();
-                for i in 0..ms {
-                    self.p[(i, found)] -= dot * self.z[(i, prev)];
-                }
-            }
-            let nrm = (0..ms).map(|i| self.p[(i, found)].powi(2)).sum::<f64>().sqrt();
-            if nrm > 1e-6 {
-                for i in 0..ms {
-                    self.z[(i, found)] = self.p[(i, found)] / nrm;
-                }
-                found += 1;
-            }
-        }
+    /// Sets desired internal tensions (between contacts, by index; `tension.rs`); an empty
+    /// list removes them. Set-up: sizes the tension workspace.
+    pub fn set_tensions(&mut self, contacts: &[Contact], tensions: &[Tension]) -> Result<()> {
+        let r: usize = contacts.iter().map(|c| c.n_constraints()).sum();
+        self.tensions = if tensions.is_empty() { None } else { Some(TensionRows::new(contacts, tensions, r)?) };
+        Ok(())
     }
 
     /// Chooses the robot-on-ground wrenches `w` (m_s) given the base columns `jsb` of J_s
     /// (m_s × 6 view as a matrix), the reaction forces `f0` of the motion torque and its
-    /// base rows `tau_b` (6); `rots`: each contact frame's world rotation; `weight` = M|g|.
-    /// Writes `w`. Errors: supports that do not hold the base (J_{s,b} rank < 6).
+    /// base rows `tau_b` (6); `poses`: each contact frame's world pose; `weight` = M|g|.
+    /// Writes `w`. Errors: supports that do not hold the base (J_{s,b} rank < 6), desired
+    /// tensions that are not independent internal forces.
     pub fn solve(
         &mut self,
         contacts: &[Contact],
-        rots: &[Mat3],
+        poses: &[Transform],
         weight: f64,
         jsb: &DMatrix<f64>,
         f0: &DVector<f64>,
@@ -322,10 +303,11 @@ impl Distribution {
         }
         crate::linalg::chol_solve(self.btb.as_slice(), 6, self.r6.as_mut_slice());
         self.wp.gemv(1.0, &self.b, &self.r6, 0.0);
-        self.internal_basis();
+        // Z: the internal directions, the orthogonal complement of range(B)
+        orthonormal_complement(&self.b, self.btb.as_slice(), &mut self.p, self.r6.as_mut_slice(), &mut self.z);
         let k = self.z.ncols();
         // constraints in ξ: C S⁻¹ Z ξ ≤ d − C S⁻¹ w̃_p
-        self.constraints(contacts, rots, weight);
+        self.constraints(contacts, poses, weight);
         let rows = self.c.nrows();
         for r in 0..rows {
             let mut s = self.d[r];
@@ -342,7 +324,15 @@ impl Distribution {
             }
         }
         self.xi.fill(0.0);
-        self.status = if k > 0 { self.qp.solve(&self.cz, &self.dz, rows, &mut self.xi) } else { QpStatus { converged: true, ..Default::default() } };
+        self.status = if let Some(tr) = self.tensions.as_mut() {
+            // the desired tensions as equality rows: ξ = ξ_e + N_E η (tension.rs)
+            tr.reduce(contacts, poses, &self.s, &self.z, &self.wp, &self.cz, &self.dz, rows)?;
+            tr.solve(rows, &mut self.xi)
+        } else if k > 0 {
+            self.qp.solve(&self.cz, &self.dz, rows, &mut self.xi)
+        } else {
+            QpStatus { converged: true, ..Default::default() }
+        };
         // w = S⁻¹ (w̃_p + Z ξ)
         w.copy_from(&self.wp);
         w.gemv(1.0, &self.z, &self.xi, 1.0);
@@ -351,13 +341,16 @@ impl Distribution {
         }
         // remember each contact's ground normal force (= −w·n)
         let mut o = 0;
-        for (i, (ct, r)) in contacts.iter().zip(rots).enumerate() {
+        for (i, (ct, x)) in contacts.iter().zip(poses).enumerate() {
             let n = match ct.kind {
                 ContactKind::Point => ct.normal.normalize(),
-                ContactKind::Surface { .. } => r.column(2).into_owned(),
+                ContactKind::Surface { .. } => x.rot.column(2).into_owned(),
             };
             self.normal[i] = -(w[o] * n[0] + w[o + 1] * n[1] + w[o + 2] * n[2]);
             o += ct.dim();
+        }
+        if let Some(tr) = self.tensions.as_mut() {
+            tr.measure(w);
         }
         Ok(())
     }
@@ -365,7 +358,7 @@ impl Distribution {
 
 /// The stacked support Jacobian J_s (m_s × nv, world axes; a point contact's 3 linear rows
 /// at its point, a surface's 6 rows at its frame origin) and J̇_s q̇ (m_s) of `contacts`,
-/// and each contact frame's world rotation. Needs forward kinematics with velocity.
+/// and each contact frame's world pose. Needs forward kinematics with velocity.
 /// `j6` (6 × nv) is scratch.
 pub fn support_jacobian(
     model: &Model,
@@ -374,18 +367,18 @@ pub fn support_jacobian(
     j6: &mut DMatrix<f64>,
     js: &mut DMatrix<f64>,
     hs: &mut DVector<f64>,
-    rots: &mut [Mat3],
+    poses: &mut [Transform],
 ) -> Result<()> {
     use crate::kinematics::{self, Expressed};
     let ms: usize = contacts.iter().map(|c| c.dim()).sum();
-    if js.nrows() != ms || js.ncols() != model.nv || hs.len() != ms || rots.len() != contacts.len() {
+    if js.nrows() != ms || js.ncols() != model.nv || hs.len() != ms || poses.len() != contacts.len() {
         return Err(Error::shape("support Jacobian", format!("({ms}, {})", model.nv), format!("({}, {})", js.nrows(), js.ncols())));
     }
     let mut o = 0;
     for (k, c) in contacts.iter().enumerate() {
         kinematics::frame_jacobian(model, data, c.frame, &c.point, Expressed::World, j6)?;
         let h = kinematics::frame_jacobian_dot_times_v(model, data, c.frame, &c.point, Expressed::World)?;
-        rots[k] = kinematics::frame_pose(model, data, c.frame)?.rot;
+        poses[k] = kinematics::frame_pose(model, data, c.frame)?;
         for r in 0..c.dim() {
             js.row_mut(o + r).copy_from(&j6.row(r));
             hs[o + r] = h[r];

@@ -21,6 +21,7 @@ pub mod opspace_controller;
 pub mod orientation;
 pub mod task;
 pub mod task_pd;
+pub mod tension;
 pub mod trajectory;
 pub mod whole_body;
 
@@ -30,6 +31,7 @@ pub use task::{FrameTask, Law};
 pub use task_pd::TaskPd;
 pub use com_task::ComTask;
 pub use contact::{support_jacobian, Contact, ContactKind, Distribution, Margins};
+pub use tension::Tension;
 pub use whole_body::{contact_dynamics, ContactDynamics, WholeBodyController, WholeBodyTask};
 
 use crate::data::Data;

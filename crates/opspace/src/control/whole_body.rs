@@ -25,7 +25,7 @@ use super::{check_tau_out, Controller, Estimate, Needs};
 use crate::error::{Error, Result};
 use crate::kinematics;
 use crate::model::Model;
-use crate::spatial::{Mat3, Transform};
+use crate::spatial::Transform;
 use crate::task::support::{constrained_inertia, reaction_forces, support_dynamics, SupportDynamics};
 use crate::linalg::gemm_small;
 use crate::task::{Regularization, Regularized, TaskDynamics};
@@ -96,7 +96,7 @@ pub struct WholeBodyController {
     /// force, world axes, then for a surface its moment about the frame origin).
     pub contact_wrenches: DVector<f64>,
     refs: Vec<Option<Transform>>,
-    rots: Vec<Mat3>,
+    poses: Vec<Transform>,
     j6: DMatrix<f64>,
     jsb: DMatrix<f64>,
     f0: DVector<f64>,
@@ -146,7 +146,7 @@ impl WholeBodyController {
             gamma: DVector::zeros(n),
             contact_wrenches: DVector::zeros(ms),
             refs: vec![None; nc],
-            rots: vec![Mat3::identity(); nc],
+            poses: vec![Transform::identity(); nc],
             j6: DMatrix::zeros(6, n),
             jsb: DMatrix::zeros(ms, 6),
             f0: DVector::zeros(ms),
@@ -187,7 +187,7 @@ impl WholeBodyController {
     /// J_s and J̇_s q̇ of the supports (with their stabilization terms), each contact's rotation.
     fn supports(&mut self, v: &[f64]) -> Result<()> {
         let (m, d) = (&self.estimate.model, &self.estimate.data);
-        super::contact::support_jacobian(m, d, &self.contacts, &mut self.j6, &mut self.js, &mut self.hs, &mut self.rots)?;
+        super::contact::support_jacobian(m, d, &self.contacts, &mut self.j6, &mut self.js, &mut self.hs, &mut self.poses)?;
         let mut o = 0;
         for (k, c) in self.contacts.iter().enumerate() {
             let dim = c.dim();
@@ -272,7 +272,7 @@ impl Controller for WholeBodyController {
             }
         }
         let weight = self.estimate.model.total_mass * self.estimate.model.gravity.norm();
-        self.distribution.solve(&self.contacts, &self.rots, weight, &self.jsb, &self.f0, &self.tau.as_slice()[..6], &mut self.w)?;
+        self.distribution.solve(&self.contacts, &self.poses, weight, &self.jsb, &self.f0, &self.tau.as_slice()[..6], &mut self.w)?;
         // Γ = τ + J_sᵀ (w − f0) on the joints, zero on the base
         for i in 0..self.support.ms {
             self.f0[i] = self.w[i] - self.f0[i];
@@ -345,8 +345,8 @@ pub fn contact_dynamics(model: &Model, data: &mut crate::Data, q: &[f64], v: &[f
     let b = &data.dynamics.tau - &g;
     let ms: usize = contacts.iter().map(|c| c.dim()).sum();
     let (mut js, mut hs, mut j6) = (DMatrix::zeros(ms, n), DVector::zeros(ms), DMatrix::zeros(6, n));
-    let mut rots = vec![Mat3::identity(); contacts.len()];
-    super::contact::support_jacobian(model, data, contacts, &mut j6, &mut js, &mut hs, &mut rots)?;
+    let mut poses = vec![Transform::identity(); contacts.len()];
+    super::contact::support_jacobian(model, data, contacts, &mut j6, &mut js, &mut hs, &mut poses)?;
     let mut sd = SupportDynamics::new(ms, n);
     let factor = crate::dynamics::mass_matrix_factor(model, data)?;
     support_dynamics(&factor, &js, hs.as_slice(), b.as_slice(), g.as_slice(), &mut sd)?;

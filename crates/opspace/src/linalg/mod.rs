@@ -26,6 +26,6 @@ pub use cholesky::{chol_solve, cholesky, cholesky_inverse, spd_inverse};
 pub use dense::{gemm_small, MatMut, MatRef};
 pub use eigen::jacobi_eigen;
 pub use inverse::*;
-pub use qp::{Hildreth, QpStatus};
+pub use qp::{orthonormal_complement, Hildreth, QpStatus};
 pub use singularity::*;
 

@@ -144,3 +144,48 @@ mod tests {
         }
     }
 }
+
+/// An orthonormal basis of the orthogonal complement of range(B) in ℝⁿ, B (n × c): Gram–Schmidt
+/// over the columns of P = I − B (BᵀB)⁻¹ Bᵀ, with `gram_chol` the Cholesky factor of BᵀB (c × c,
+/// as [`super::cholesky`] leaves it). It fills the first columns of `z` (n × at most n − c) and
+/// returns how many it found (z.ncols() when B has full column rank). The QPs of the
+/// whole-body controller use it twice: Z, the internal forces (the complement of the
+/// resultant's directions), and the null space of equality rows E (B = Eᵀ), which turns
+/// `min ½‖x‖² s.t. E x = e, C x ≤ d` into an identity-Hessian problem in the complement.
+/// `p` (n) and `r` (c) are scratch; no allocation.
+pub fn orthonormal_complement(b: &DMatrix<f64>, gram_chol: &[f64], p: &mut [f64], r: &mut [f64], z: &mut DMatrix<f64>) -> usize {
+    let (n, c, k) = (b.nrows(), b.ncols(), z.ncols());
+    assert!(p.len() == n && r.len() == c && z.nrows() == n && gram_chol.len() == c * c, "orthonormal_complement: dimensions");
+    let mut found = 0;
+    for col in 0..n {
+        if found == k {
+            break;
+        }
+        // P e_col = e_col − B (BᵀB)⁻¹ B[col, :]ᵀ
+        for j in 0..c {
+            r[j] = b[(col, j)];
+        }
+        super::chol_solve(gram_chol, c, r);
+        for i in 0..n {
+            let mut s = if i == col { 1.0 } else { 0.0 };
+            for j in 0..c {
+                s -= b[(i, j)] * r[j];
+            }
+            p[i] = s;
+        }
+        for prev in 0..found {
+            let dot: f64 = (0..n).map(|i| z[(i, prev)] * p[i]).sum();
+            for i in 0..n {
+                p[i] -= dot * z[(i, prev)];
+            }
+        }
+        let nrm = p.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if nrm > 1e-6 {
+            for i in 0..n {
+                z[(i, found)] = p[i] / nrm;
+            }
+            found += 1;
+        }
+    }
+    found
+}
