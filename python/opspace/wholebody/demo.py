@@ -62,8 +62,12 @@ def _com_panel(ax, robot, log, poly, goal=None):
     ax.plot(ring[:, 0], ring[:, 1], color="C2", linewidth=1.0)
     ax.plot(c[:, 0], c[:, 1], color="C0", linewidth=1.2, label="centre of mass (x, y)")
     ax.plot(c[0, 0], c[0, 1], "o", color="C0", markersize=4)
+    ref = c[0] if goal is None else np.asarray(goal)
     if goal is not None:
         ax.plot(goal[0], goal[1], "x", color="k", label="CoM goal")
+    dev = np.linalg.norm(c[:, :2] - ref[:2], axis=1).max()
+    ax.text(0.02, 0.02, f"max horizontal CoM deviation from the {'goal' if goal is not None else 'start'}: {dev * 1e3:.2f} mm",
+            transform=ax.transAxes, fontsize=8)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_title("Centre of mass over the support polygon")
     ax.set_xlabel("x [m]")
