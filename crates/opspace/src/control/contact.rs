@@ -254,6 +254,26 @@ impl Distribution {
         }
     }
 
+    /// The constraints in ξ: C S⁻¹ Z ξ ≤ d − C S⁻¹ w̃_p (into cz, dz); returns their number.
+    fn constraints_in_xi(&mut self) -> usize {
+        let (ms, k, rows) = (self.ms, self.z.ncols(), self.c.nrows());
+        for r in 0..rows {
+            let mut s = self.d[r];
+            for i in 0..ms {
+                s -= self.c[(r, i)] / self.s[i] * self.wp[i];
+            }
+            self.dz[r] = s;
+            for j in 0..k {
+                let mut a = 0.0;
+                for i in 0..ms {
+                    a += self.c[(r, i)] / self.s[i] * self.z[(i, j)];
+                }
+                self.cz[(r, j)] = a;
+            }
+        }
+        rows
+    }
+
     /// Sets desired internal tensions (between contacts, by index; `tension.rs`); an empty
     /// list removes them. Set-up: sizes the tension workspace.
     pub fn set_tensions(&mut self, contacts: &[Contact], tensions: &[Tension]) -> Result<()> {
@@ -306,23 +326,8 @@ impl Distribution {
         // Z: the internal directions, the orthogonal complement of range(B)
         orthonormal_complement(&self.b, self.btb.as_slice(), &mut self.p, self.r6.as_mut_slice(), &mut self.z);
         let k = self.z.ncols();
-        // constraints in ξ: C S⁻¹ Z ξ ≤ d − C S⁻¹ w̃_p
         self.constraints(contacts, poses, weight);
-        let rows = self.c.nrows();
-        for r in 0..rows {
-            let mut s = self.d[r];
-            for i in 0..ms {
-                s -= self.c[(r, i)] / self.s[i] * self.wp[i];
-            }
-            self.dz[r] = s;
-            for j in 0..k {
-                let mut a = 0.0;
-                for i in 0..ms {
-                    a += self.c[(r, i)] / self.s[i] * self.z[(i, j)];
-                }
-                self.cz[(r, j)] = a;
-            }
-        }
+        let rows = self.constraints_in_xi();
         self.xi.fill(0.0);
         self.status = if let Some(tr) = self.tensions.as_mut() {
             // the desired tensions as equality rows: ξ = ξ_e + N_E η (tension.rs)
