@@ -366,24 +366,6 @@ def tracking_errors(log, kp=DEMO_KP, kv=DEMO_KV):
 WHOLE_BODY_ROBOTS = ("talos", "solo12")
 
 
-def _whole_body_demo(args) -> int:
-    """``demo --robot talos|solo12``: the whole-body scenes in MuJoCo (opspace.wholebody)."""
-    if args.frame is not None or args.controller is not None or args.engine not in (None, "mujoco"):
-        raise CliError(f"--robot {args.robot} runs the whole-body controller in MuJoCo: --frame, --controller and --engine do not apply")
-    try:
-        from .wholebody import scene
-
-        scene.erd_root()
-    except RuntimeError as e:
-        raise CliError(str(e)) from None
-    from .wholebody import demo
-
-    duration = demo.DURATION if args.duration is None else args.duration
-    _make_out(args.out)
-    demo.run(args.robot, duration, args.out, progress=Progress(duration))
-    return 0
-
-
 def _make_out(out):
     try:
         os.makedirs(out, exist_ok=True)
@@ -393,7 +375,9 @@ def _make_out(out):
 
 def cmd_demo(args) -> int:
     if args.urdf is None and args.robot in WHOLE_BODY_ROBOTS:
-        return _whole_body_demo(args)
+        from .wholebody import demo as wb_demo
+
+        return wb_demo.cli(args)
     args.duration = 5.0 if args.duration is None else args.duration
     args.controller = "decoupled" if args.controller is None else args.controller
     args.engine = "builtin" if args.engine is None else args.engine

@@ -66,6 +66,8 @@ def test_talos_demo_prints_the_issue_numbers_and_writes_plots_log_and_animation(
     left, right = _number(r"min: left (-?[0-9.]+) N, right (-?[0-9.]+) N", s)
     e0, hand = _number(r"\|ε₀\| = ([0-9.]+) cm, max \|ε − ε_ideal\| / \|ε₀\| before the push = ([0-9.]+) %", s)
     fmean, fmax = _number(r"measured force per foot: mean ([0-9.]+) %, max ([0-9.]+) %", s)
+    (inside,) = _number(r"at least (-?[0-9.]+) cm inside the support polygon", s)
+    assert inside > 0.0
     assert dev < 2.0 and slip < 1.0 and min(left, right) > 0.0 and hand < 2.0 and fmax < 5.0 and abs(e0 - 5.0) < 0.1
     for f in ("responses.png", "animation.html", "log.csv"):
         assert (out / f).stat().st_size > 1000, f
@@ -92,6 +94,8 @@ def test_solo12_demo_prints_the_issue_numbers_and_renders(tmp_path):
     (slip,) = _number(r"foot slip: max ([0-9.]+) mm", s)
     margins = _number(r"FL_FOOT (-?[0-9.]+) N, FR_FOOT (-?[0-9.]+) N, HL_FOOT (-?[0-9.]+) N, HR_FOOT (-?[0-9.]+) N", s)
     (fmax,) = _number(r"measured force per foot: mean [0-9.]+ %, max ([0-9.]+) %", s)
+    (inside,) = _number(r"at least (-?[0-9.]+) cm inside the support polygon", s)
+    assert inside > 0.0
     assert h < 1.0 and rot < 10.0 and slip < 1.0 and min(margins) > 0.0 and fmax < 5.0
     for f in ("responses.png", "animation.html", "log.csv"):
         assert (out / f).stat().st_size > 1000, f
@@ -99,7 +103,7 @@ def test_solo12_demo_prints_the_issue_numbers_and_renders(tmp_path):
 
 
 @pytest.mark.parametrize("extra, match", [(["--controller", "jt-pd"], "do not apply"), (["--frame", "base_link"], "do not apply"),
-                                          (["--engine", "builtin"], "do not apply")])
+                                          (["--engine", "builtin"], "do not apply"), (["--balance-inertia"], "do not apply")])
 def test_whole_body_demo_refuses_fixed_base_options(tmp_path, extra, match):
     r = subprocess.run([sys.executable, "-m", "opspace", "demo", "--robot", "talos", *extra, "--out", str(tmp_path)],
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=300)

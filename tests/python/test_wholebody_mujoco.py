@@ -16,15 +16,18 @@ PUSH_T, PUSH_DUR, PUSH_IMPULSE = 5.0, 0.2, 20.0
 def test_talos_stands_reaches_and_absorbs_a_push_in_mujoco():
     sc = W.talos()
     L = W.run_talos(sc, 10.0, push_time=PUSH_T, push_duration=PUSH_DUR, push_impulse=PUSH_IMPULSE)
-    m = W.talos_metrics(L)
+    m = W.talos_metrics(L, sc)
     print(f"\nTalos, 10 s in MuJoCo, push {PUSH_IMPULSE} N·s at t = {PUSH_T} s over {PUSH_DUR} s:")
     print(f"  base height: max deviation {m['base_height_dev'] * 100:.2f} cm (limit 2 cm)")
     print(f"  foot slip: max {m['slip_max'] * 1e3:.3f} mm (limit 1 mm)")
+    print(f"  centre of mass: max horizontal deviation {m['com_dev_stand'] * 1e3:.3f} mm before the push, {m['com_dev'] * 1e3:.2f} mm with it; "
+          f"≥ {m['com_polygon_margin'] * 100:.1f} cm inside the support polygon")
     print(f"  friction: worst contact point |f_t|/(μ f_n) = {m['friction_ratio_max']:.3f}; per-foot margin μ f_n − |f_t| ≥ {m['margin_min'].round(1)} N")
     print(f"  hand: |ε₀| {m['hand_e0'] * 100:.1f} cm, max |ε − ε_ideal| / |ε₀| = {m['hand_vs_ideal'] * 100:.3f} % (limit 2 %)")
     print(f"  predicted vs measured force per foot: mean {m['force_error_mean'] * 100:.3f} %, max {m['force_error_max'] * 100:.3f} % (limit 5 %)")
     assert m["base_height_dev"] < 0.02
     assert m["slip_max"] < 1e-3
+    assert m["com_polygon_margin"] > 0.0 and m["com_dev_stand"] < 1e-3
     assert m["margin_min"].min() > 0.0  # every foot's force inside its cone (a contact point is, by MuJoCo's cone)
     assert m["hand_vs_ideal"] < 0.02
     assert m["force_error_max"] < 0.05
@@ -33,13 +36,14 @@ def test_talos_stands_reaches_and_absorbs_a_push_in_mujoco():
 def test_solo12_trunk_follows_a_sinusoid_with_its_feet_still_in_mujoco():
     sc = W.solo12()
     L = W.run_solo12(sc, 10.0)
-    m = W.solo12_metrics(L)
+    m = W.solo12_metrics(L, sc)
     print("\nSolo12, 10 s in MuJoCo, trunk height (3 cm) and roll-pitch (0.1 rad) at 0.5 Hz:")
     print(f"  base height error max {m['height_error_max'] * 1e3:.3f} mm, orientation error max {m['rotation_error_max'] * 1e3:.3f} mrad")
     print(f"  foot slip: max {m['slip_max'] * 1e3:.3f} mm (limit 1 mm)")
+    print(f"  centre of mass ≥ {m['com_polygon_margin'] * 100:.1f} cm inside the support polygon")
     print(f"  friction: worst contact |f_t|/(μ f_n) = {m['friction_ratio_max']:.3f}")
     print(f"  predicted vs measured force per foot: mean {m['force_error_mean'] * 100:.3f} %, max {m['force_error_max'] * 100:.3f} %")
-    assert m["slip_max"] < 1e-3
+    assert m["slip_max"] < 1e-3 and m["com_polygon_margin"] > 0.0
     assert m["friction_ratio_max"] < 1.0  # no point foot at the edge of its cone
     assert m["force_error_max"] < 0.05
     assert m["height_error_max"] < 1e-3 and m["rotation_error_max"] < 1e-2

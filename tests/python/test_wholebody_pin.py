@@ -126,3 +126,22 @@ def test_desired_tensions_of_the_predicted_forces_on_solo12():
     np.testing.assert_allclose(tensions(np.array(c.contact_forces)), 0.0, atol=1e-9)
     with pytest.raises(opspace.ShapeError):
         c.set_internal_forces([1.0])
+
+
+def test_support_polygon_and_its_margin():
+    """The hull of Talos's sole corners at the start is the rectangle around both soles
+    (x: ± the sole half-length about the soles' x, y: outer sole edges), and the signed
+    distance inside it is the distance to the nearest edge."""
+    from opspace import wholebody as W
+    from opspace.wholebody import scene
+
+    sc = W.talos()
+    poly = W.support_polygon(sc.robot, sc.q0, scene.FEET, scene.HALF)
+    p = np.array([sc.robot.frame_pose(sc.q0, f)[:2, 3] for f in scene.FEET])
+    assert len(poly) == 4
+    np.testing.assert_allclose(poly[:, 0].max() - poly[:, 0].min(), 2 * scene.HALF[0], atol=1e-6)
+    np.testing.assert_allclose(poly[:, 1].max() - poly[:, 1].min(), abs(p[0, 1] - p[1, 1]) + 2 * scene.HALF[1], atol=1e-6)
+    centre = poly.mean(axis=0)
+    m = W.polygon_margin(poly, np.array([centre, centre + [0.0, 1.0], poly[0]]))
+    np.testing.assert_allclose(m[0], min(scene.HALF[0], (abs(p[0, 1] - p[1, 1]) + 2 * scene.HALF[1]) / 2), atol=1e-6)
+    assert m[1] < 0 and abs(m[2]) < 1e-12

@@ -31,9 +31,57 @@ BOUNDS = dict(base_height=0.02, slip=1e-3, hand_vs_ideal=0.02, force_error=0.05)
 SOLO_FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
 
 
+def support_polygon(robot, q, frames, half=None):
+    """The convex hull (K, 2), counter-clockwise, of the soles' corners (``half``: the soles'
+    half-sizes in their frames) or of the frames' origins (point feet), at q."""
+    pts = []
+    for f in frames:
+        X = np.asarray(robot.frame_pose(q, f))
+        if half is None:
+            pts.append(X[:2, 3])
+        else:
+            for sx in (-1, 1):
+                for sy in (-1, 1):
+                    pts.append((X[:3, :3] @ [sx * half[0], sy * half[1], 0.0] + X[:3, 3])[:2])
+    return _hull(np.array(pts))
+
+
+def _hull(P):
+    """Andrew's monotone chain."""
+    P = P[np.lexsort((P[:, 1], P[:, 0]))]
+
+    def half(points):
+        h = []
+        for p in points:
+            while len(h) >= 2 and np.cross(h[-1] - h[-2], p - h[-2]) <= 0:
+                h.pop()
+            h.append(p)
+        return h
+
+    lower, upper = half(P), half(P[::-1])
+    return np.array(lower[:-1] + upper[:-1])
+
+
+
 def _state(plant):
     bq, bv, qj, vj = plant.state()
     return np.concatenate([bq, qj]), np.concatenate([bv, vj])
+
+
+def polygon_margin(poly, points):
+    """The signed distance (m) of each point (N, 2) to the edges of the convex polygon
+    ``poly`` (K, 2, counter-clockwise): > 0 inside."""
+    a, b = poly, np.roll(poly, -1, axis=0)
+    e = b - a
+    n = np.stack([-e[:, 1], e[:, 0]], axis=1) / np.linalg.norm(e, axis=1)[:, None]  # inward normals
+    return ((np.asarray(points)[:, None, :] - a[None]) * n[None]).sum(axis=2).min(axis=1)
+
+
+def com_margins(robot, q_log, poly, every=10):
+    """The centre of mass (opspace's, of the logged q, every ``every`` samples) and its
+    distance inside the support polygon."""
+    c = np.asarray(robot.com(q_log[::every]))
+    return c, polygon_margin(poly, c[:, :2])
 
 
 # --------------------------------------------------------------------------
@@ -172,8 +220,10 @@ def force_errors(log, quiet):
     return e[quiet]
 
 
-def talos_metrics(log) -> Dict[str, float]:
-    """The issue's numbers of a :func:`run_talos` log (NaN where the run is too short)."""
+def talos_metrics(log, sc=None) -> Dict[str, float]:
+    """The issue's numbers of a :func:`run_talos` log (NaN where the run is too short); with
+    the scene ``sc``, also the centre of mass's deviation from its goal and its distance
+    inside the support polygon (the soles at q0)."""
     t = log["t"]
     pt, pd, _ = log["push"]
     stand = t < pt
@@ -182,7 +232,14 @@ def talos_metrics(log) -> Dict[str, float]:
     quiet = (t > 0.05) & ((t < pt) | (t > pt + pd + 0.8))
     ferr = force_errors(log, quiet)
     nan = float("nan")
+    com = {}
+    if sc is not None:
+        c, margin = com_margins(sc.robot, log["q"], support_polygon(sc.robot, sc.q0, scene.FEET, scene.HALF))
+        cdev = np.linalg.norm(c[:, :2] - sc.robot.com(sc.q0)[:2], axis=1)
+        before = stand[::10]
+        com = dict(com_dev=float(cdev.max()), com_dev_stand=float(cdev[before].max()) if before.any() else nan, com_polygon_margin=float(margin.min()))
     return dict(
+        **com,
         base_height_dev=float(np.abs(log["z"] - log["z0"]).max()),
         slip_max=float(log["slip"].max()),
         friction_ratio_max=float(log["ratio"].max()),
@@ -288,11 +345,16 @@ def run_solo12(sc, duration=10.0, progress: Optional[Callable[[float], None]] = 
     return {k: np.array(v) for k, v in log.items()}
 
 
-def solo12_metrics(log) -> Dict[str, float]:
-    """The issue's numbers of a :func:`run_solo12` log."""
+def solo12_metrics(log, sc=None) -> Dict[str, float]:
+    """The issue's numbers of a :func:`run_solo12` log; with the scene ``sc``, also the
+    centre of mass's distance inside the support polygon (the feet at q0)."""
     ferr = force_errors(log, log["t"] > 0.05)
     nan = float("nan")
+    com = {}
+    if sc is not None:
+        com = dict(com_polygon_margin=float(com_margins(sc.robot, log["q"], support_polygon(sc.robot, sc.q0, SOLO_FEET))[1].min()))
     return dict(
+        **com,
         height_error_max=float(np.abs(log["err"]).max()),
         rotation_error_max=float(log["rot_err"].max()),
         slip_max=float(log["slip"].max()),

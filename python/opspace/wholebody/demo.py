@@ -23,37 +23,6 @@ ROBOTS = {
 DURATION = 10.0
 
 
-def support_polygon(robot, q, frames, half=None):
-    """The convex hull (K, 2), counter-clockwise, of the soles' corners (``half``: the soles'
-    half-sizes in their frames) or of the frames' origins (point feet), at q."""
-    pts = []
-    for f in frames:
-        X = np.asarray(robot.frame_pose(q, f))
-        if half is None:
-            pts.append(X[:2, 3])
-        else:
-            for sx in (-1, 1):
-                for sy in (-1, 1):
-                    pts.append((X[:3, :3] @ [sx * half[0], sy * half[1], 0.0] + X[:3, 3])[:2])
-    return _hull(np.array(pts))
-
-
-def _hull(P):
-    """Andrew's monotone chain."""
-    P = P[np.lexsort((P[:, 1], P[:, 0]))]
-
-    def half(points):
-        h = []
-        for p in points:
-            while len(h) >= 2 and np.cross(h[-1] - h[-2], p - h[-2]) <= 0:
-                h.pop()
-            h.append(p)
-        return h
-
-    lower, upper = half(P), half(P[::-1])
-    return np.array(lower[:-1] + upper[:-1])
-
-
 def _com_panel(ax, robot, log, poly, goal=None):
     step = max(len(log["t"]) // 500, 1)
     c = np.asarray(robot.com(log["q"][::step]))
@@ -104,7 +73,7 @@ def plot_talos(sc, log, path):
 
     t = log["t"]
     fig, ax = _figure(4)
-    _com_panel(ax[0], sc.robot, log, support_polygon(sc.robot, sc.q0, scene.FEET, scene.HALF), goal=sc.robot.com(sc.q0))
+    _com_panel(ax[0], sc.robot, log, W.support_polygon(sc.robot, sc.q0, scene.FEET, scene.HALF), goal=sc.robot.com(sc.q0))
     _force_panel(ax[1], t, log, ["left sole", "right sole"])
     kp, kv = scene.GAINS["hand"]
     plot_task_error(ax[2], t, log["err"], kp=kp, kv=kv, de0=log["derr"][0], labels=["e_x", "e_y", "e_z"], title="Right hand: tracking error and the ideal response")
@@ -127,7 +96,7 @@ def plot_solo12(sc, log, path):
 
     t = log["t"]
     fig, ax = _figure(4)
-    _com_panel(ax[0], sc.robot, log, support_polygon(sc.robot, sc.q0, W.SOLO_FEET))
+    _com_panel(ax[0], sc.robot, log, W.support_polygon(sc.robot, sc.q0, W.SOLO_FEET))
     _force_panel(ax[1], t, log, list(W.SOLO_FEET))
     plot_task_position(ax[2], t, log["x"][:, 2:], log["xd"][:, 2:], labels=["trunk z"], title="Trunk height and its desired value")
     ax[3].plot(t, log["err"] * 1e3, label="height error [mm]")
@@ -146,6 +115,8 @@ def _talos_summary(m):
         f"  foot slip: max {m['slip_max'] * 1e3:.3f} mm (limit 1 mm)",
         f"  friction-cone margin μ f_n − |f_t| per foot, min: left {m['margin_min'][0]:.1f} N, right {m['margin_min'][1]:.1f} N "
         f"(worst contact point |f_t|/(μ f_n) = {m['friction_ratio_max']:.3f})",
+        f"  centre of mass: max horizontal deviation from its goal {m['com_dev_stand'] * 1e3:.3f} mm before the push, "
+        f"{m['com_dev'] * 1e3:.2f} mm with it; at least {m['com_polygon_margin'] * 100:.1f} cm inside the support polygon",
         f"  hand decoupling: |ε₀| = {m['hand_e0'] * 100:.1f} cm, max |ε − ε_ideal| / |ε₀| before the push = {m['hand_vs_ideal'] * 100:.3f} % (limit 2 %)",
         f"  predicted vs MuJoCo-measured force per foot: mean {m['force_error_mean'] * 100:.3f} %, max {m['force_error_max'] * 100:.3f} % "
         "(push ±1 s left out; limit 5 %)",
@@ -156,6 +127,7 @@ def _solo12_summary(m):
     return [
         f"  trunk: height error max {m['height_error_max'] * 1e3:.3f} mm, orientation error max {m['rotation_error_max'] * 1e3:.3f} mrad",
         f"  foot slip: max {m['slip_max'] * 1e3:.3f} mm (limit 1 mm)",
+        f"  centre of mass: at least {m['com_polygon_margin'] * 100:.1f} cm inside the support polygon",
         "  friction-cone margin μ f_n − |f_t| per foot, min: " + ", ".join(f"{n} {x:.1f} N" for n, x in zip(W.SOLO_FEET, m["margin_min"]))
         + f" (worst |f_t|/(μ f_n) = {m['friction_ratio_max']:.3f})",
         f"  predicted vs MuJoCo-measured force per foot: mean {m['force_error_mean'] * 100:.3f} %, max {m['force_error_max'] * 100:.3f} % (limit 5 %)",
@@ -164,6 +136,23 @@ def _solo12_summary(m):
 
 def _world_path(points, step):
     return np.asarray(points)[:: max(step, 1)]
+
+
+def cli(args) -> int:
+    """``opspace demo --robot talos|solo12`` (called by opspace.cli with its parsed args)."""
+    from ..cli import CliError, Progress, _make_out
+
+    if args.frame is not None or args.controller is not None or args.engine not in (None, "mujoco") or args.balance_inertia:
+        raise CliError(f"--robot {args.robot} runs the whole-body controller in MuJoCo: --frame, --controller, --engine "
+                       "and --balance-inertia do not apply")
+    try:
+        scene.erd_root()
+    except RuntimeError as e:
+        raise CliError(str(e)) from None
+    duration = DURATION if args.duration is None else args.duration
+    _make_out(args.out)
+    run(args.robot, duration, args.out, progress=Progress(duration))
+    return 0
 
 
 def run(name, duration, out, progress=None):
@@ -177,7 +166,7 @@ def run(name, duration, out, progress=None):
     if name == "talos":
         sc = W.talos()
         log = W.run_talos(sc, duration, progress=progress)
-        m = W.talos_metrics(log)
+        m = W.talos_metrics(log, sc)
         lines = _talos_summary(m)
         plot = plot_talos
         xd = np.array([sc.circle.sample(t)[0] for t in log["t"][:: max(len(log["t"]) // 400, 1)]])
@@ -185,7 +174,7 @@ def run(name, duration, out, progress=None):
     else:
         sc = W.solo12()
         log = W.run_solo12(sc, duration, progress=progress)
-        m = W.solo12_metrics(log)
+        m = W.solo12_metrics(log, sc)
         lines = _solo12_summary(m)
         plot = plot_solo12
         xd = _world_path(log["xd"], len(log["t"]) // 400)
