@@ -46,6 +46,10 @@ def support_polygon(robot, q, frames, half=None):
     return _hull(np.array(pts))
 
 
+def _cross2(a, b):
+    return a[0] * b[1] - a[1] * b[0]
+
+
 def _hull(P):
     """Andrew's monotone chain."""
     P = P[np.lexsort((P[:, 1], P[:, 0]))]
@@ -53,7 +57,7 @@ def _hull(P):
     def half(points):
         h = []
         for p in points:
-            while len(h) >= 2 and np.cross(h[-1] - h[-2], p - h[-2]) <= 0:
+            while len(h) >= 2 and _cross2(h[-1] - h[-2], p - h[-2]) <= 0:
                 h.pop()
             h.append(p)
         return h

@@ -72,7 +72,7 @@ def plot_talos(sc, log, path):
     from ..plots import plot_task_error
 
     t = log["t"]
-    fig, ax = _figure(4)
+    fig, ax = _figure(6)
     _com_panel(ax[0], sc.robot, log, W.support_polygon(sc.robot, sc.q0, scene.FEET, scene.HALF), goal=sc.robot.com(sc.q0))
     _force_panel(ax[1], t, log, ["left sole", "right sole"])
     kp, kv = scene.GAINS["hand"]
@@ -87,6 +87,25 @@ def plot_talos(sc, log, path):
             a.axvspan(pt, pt + pd, color="0.8", alpha=0.5, label=f"push {imp:g} N·s")
     ax[3].legend(fontsize=7)
     ax[3].grid(True, alpha=0.3)
+    # the hand's departure from the ideal response, and its path against the circle
+    dev = np.linalg.norm(log["err"] - W.ideal(log, kp, kv), axis=1)
+    ax[4].semilogy(t, np.maximum(dev, 1e-9) * 1e3)
+    if imp:
+        ax[4].axvspan(pt, pt + pd, color="0.8", alpha=0.5)
+    ax[4].set_title("Right hand: |ε − ε_ideal| (the push disturbs it)")
+    ax[4].set_xlabel("t [s]")
+    ax[4].set_ylabel("[mm]")
+    ax[4].grid(True, alpha=0.3, which="both")
+    x = log["err"] + np.array([sc.circle.sample(tt)[0] for tt in t])
+    xd = x - log["err"]
+    ax[5].plot(xd[:, 0], xd[:, 2], "k--", linewidth=1.0, label="desired circle")
+    ax[5].plot(x[:, 0], x[:, 2], color="C0", linewidth=1.0, label="hand")
+    ax[5].set_aspect("equal", adjustable="datalim")
+    ax[5].set_title("Right hand in the x–z plane")
+    ax[5].set_xlabel("x [m]")
+    ax[5].set_ylabel("z [m]")
+    ax[5].legend(fontsize=7)
+    ax[5].grid(True, alpha=0.3)
     fig.suptitle("Talos, whole-body control in MuJoCo")
     fig.savefig(path, dpi=100)
 
