@@ -284,6 +284,7 @@ class Robot:
         rows: Optional[Union[str, Sequence[Union[str, int]]]] = None,
         weights: Optional[_ArrayLike] = None,
         time_budget: Optional[float] = ...,
+        budget_clock: str = ...,
         restarts: int = ...,
         seed: int = ...,
         tol_position: float = ...,
@@ -305,7 +306,8 @@ class Robot:
         respect_limits: bool = ...,
     ) -> IkResult:
         """Inverse kinematics to a 4x4 pose, a position (3,) or an orientation (3, 3) (batches solved in parallel):
-        Levenberg–Marquardt with the joint limits in the step and random restarts within ``time_budget`` (s; None: no limit).
+        Levenberg–Marquardt with the joint limits in the step and random restarts within ``time_budget`` (s; None: no limit)
+        on ``budget_clock`` ('cpu': the solving thread's CPU time, the default; 'wall': elapsed time).
         ``q0`` defaults to the middle of the joint ranges; ``rows`` selects rows of e = [e_p; e_r] ('vx'..'wz' or 0..5);
         ``weights`` is (position, rotation) or 6 per-row weights. Defaults of the options: ``defaults()["ik"]``."""
 
@@ -360,6 +362,9 @@ class IkResult:
     @property
     def time(self) -> Union[float, _Array]:
         """Wall-clock time of the solve (s)."""
+    @property
+    def cpu_time(self) -> Union[float, _Array]:
+        """CPU time of the solving thread (s), the clock of the default budget."""
     @property
     def reach(self) -> Union[float, _Array]:
         """The bound on the distance from the base that the frame reaches (m)."""

@@ -123,6 +123,7 @@ pub fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
             ("linear_damping", f(o.linear_damping)),
             ("weights", weights),
             ("time_budget", budget),
+            ("budget_clock", o.budget_clock.name().into_pyobject(py)?.into_any()),
             ("restarts", u(o.restarts)),
             ("seed", o.seed.into_pyobject(py)?.into_any()),
             ("tol_position", f(o.tol_position)),

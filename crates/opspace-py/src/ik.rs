@@ -7,7 +7,7 @@ use crate::defaults;
 use crate::robot::PyRobot;
 use nalgebra::{Matrix3, Matrix4};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
-use opspace::ik::{middle_configuration, solve_into, IkBatch, IkMethod, IkOptions, IkReport, IkTarget, IkWorkspace};
+use opspace::ik::{middle_configuration, solve_into, BudgetClock, IkBatch, IkMethod, IkOptions, IkReport, IkTarget, IkWorkspace};
 use opspace::linalg::inverse::Damping;
 use opspace::spatial::Vec3;
 use pyo3::prelude::*;
@@ -32,6 +32,8 @@ pub struct PyIkResult {
     restarts: Py<PyAny>,
     /// Wall-clock time of the solve (s).
     time: Py<PyAny>,
+    /// CPU time of the solving thread (s): what the default `budget_clock='cpu'` counts.
+    cpu_time: Py<PyAny>,
     /// The bound on the distance from the base that the frame reaches (m).
     reach: Py<PyAny>,
     /// Damping μ of the last step.
@@ -47,14 +49,15 @@ impl PyIkResult {
         let single = self.reason.bind(py).extract::<String>().is_ok();
         if single {
             return Ok(format!(
-                "IkResult(success={}, reason={}, position_residual={:.3e}, rotation_residual={:.3e}, iterations={}, restarts={}, time={:.3e})",
+                "IkResult(success={}, reason={}, position_residual={:.3e}, rotation_residual={:.3e}, iterations={}, restarts={}, time={:.3e}, cpu_time={:.3e})",
                 f(&self.success)?,
                 f(&self.reason)?,
                 self.position_residual.bind(py).extract::<f64>()?,
                 self.rotation_residual.bind(py).extract::<f64>()?,
                 f(&self.iterations)?,
                 f(&self.restarts)?,
-                self.time.bind(py).extract::<f64>()?
+                self.time.bind(py).extract::<f64>()?,
+                self.cpu_time.bind(py).extract::<f64>()?
             ));
         }
         // a batch: counts and medians
@@ -157,7 +160,9 @@ impl PyRobot {
     /// Inverse kinematics (see docs/inverse_kinematics.md and the Rust docs of
     /// `opspace::ik`): Levenberg–Marquardt with Sugihara's error-dependent damping, the
     /// joint limits inside the step, random restarts within `time_budget` (s; None: no
-    /// limit, then `restarts` bounds the work and the result is deterministic).
+    /// limit, then `restarts` bounds the work and the result is deterministic), counted
+    /// on `budget_clock`: 'cpu' (default: the solving thread's CPU time, so that another
+    /// process's load does not shorten the solver's work) or 'wall' (a latency bound).
     /// `target`: a 4×4 pose, a position (3,), an orientation (3, 3), or batches
     /// (N, 4, 4) / (N, 3) / (N, 3, 3), solved in parallel. `q0` (nq,) or (N, nq); default
     /// the middle of the joint ranges. `rows`: the rows of e = [e_p; e_r] (world axes) to
@@ -169,7 +174,8 @@ impl PyRobot {
     /// `joint_limit_gain`. Returns an `IkResult`. The options' defaults are the core's
     /// `IkOptions::default()` (see `opspace._core.defaults()`).
     #[pyo3(signature = (
-        target, frame, *, q0=None, rows=None, weights=None, time_budget=defaults::ik().time_budget, restarts=defaults::ik().restarts,
+        target, frame, *, q0=None, rows=None, weights=None, time_budget=defaults::ik().time_budget,
+        budget_clock=defaults::ik().budget_clock.name(), restarts=defaults::ik().restarts,
         seed=defaults::ik().seed, tol_position=defaults::ik().tol_position, tol_rotation=defaults::ik().tol_rotation,
         max_iterations=defaults::ik().max_iterations, max_step=defaults::ik().max_step, gain=defaults::ik().gain,
         error_damping=defaults::ik().error_damping, linear_damping=defaults::ik().linear_damping,
@@ -187,6 +193,7 @@ impl PyRobot {
         rows: Option<&Bound<'py, PyAny>>,
         weights: Option<&Bound<'py, PyAny>>,
         time_budget: Option<f64>,
+        budget_clock: &str,
         restarts: usize,
         seed: u64,
         tol_position: f64,
@@ -253,6 +260,11 @@ impl PyRobot {
             respect_limits,
             restarts,
             time_budget,
+            budget_clock: match budget_clock {
+                "cpu" => BudgetClock::ThreadCpu,
+                "wall" => BudgetClock::Wall,
+                other => return Err(error_of_class("InvalidArgumentError", format!("budget_clock: '{other}' is not one of 'cpu', 'wall'"))),
+            },
             seed,
             ..IkOptions::default()
         };
@@ -301,6 +313,7 @@ impl PyRobot {
                 iterations: any(r.iterations.into_pyobject(py)?.into_any()),
                 restarts: any(r.restarts.into_pyobject(py)?.into_any()),
                 time: any(r.time.into_pyobject(py)?.into_any()),
+                cpu_time: any(r.cpu_time.into_pyobject(py)?.into_any()),
                 reach: any(r.reach.into_pyobject(py)?.into_any()),
                 damping: any(r.damping.into_pyobject(py)?.into_any()),
                 secondary_converged: any(r.secondary_converged.into_pyobject(py)?.to_owned().into_any()),
@@ -319,6 +332,7 @@ impl PyRobot {
             iterations: any(ints(&|r| r.iterations)),
             restarts: any(ints(&|r| r.restarts)),
             time: any(col(&|r| r.time)),
+            cpu_time: any(col(&|r| r.cpu_time)),
             reach: any(col(&|r| r.reach)),
             damping: any(col(&|r| r.damping)),
             secondary_converged: any(bools(&|r| r.secondary_converged)),

@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::kinematics::forward_kinematics;
 use crate::model::{JointKind, Model};
 use crate::rng::Rng;
-use std::time::Instant;
+use super::clock::Stopwatch;
 
 /// How one run ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -105,6 +105,8 @@ fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: 
     let mut history = [0.0f64; 64];
     let window = opts.stall_iterations.clamp(1, 63);
     let out = |it: usize, converged: bool, res: Residual, damping: f64, sec: bool| RunResult { converged, iterations: it, res, damping, secondary_converged: sec };
+    // steps computed so far (a run that ends early reports these, not max_iterations)
+    let mut steps = 0;
     for it in 0..opts.max_iterations {
         let task_done = within(&res);
         if task_done {
@@ -116,6 +118,7 @@ fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: 
             conv = res;
         }
         task.jacobian(model, data, ws)?;
+        steps = it + 1;
         let size = match compute_step(model, opts, ws, m, has_secondary)? {
             Step::Ready { damping: k, size } => {
                 damping = k;
@@ -145,13 +148,13 @@ fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: 
     if secondary_phase {
         if !within(&res) {
             ws.q.copy_from_slice(&ws.q_conv);
-            return Ok(out(opts.max_iterations, true, conv, damping, false));
+            return Ok(out(steps, true, conv, damping, false));
         }
-        return Ok(out(opts.max_iterations, true, res, damping, false));
+        return Ok(out(steps, true, res, damping, false));
     }
     // the last evaluation may have been a rejected trial: re-evaluate at ws.q
     let res = task.evaluate(model, data, &ws.q, &mut ws.e)?;
-    Ok(out(opts.max_iterations, within(&res), res, damping, false))
+    Ok(out(steps, within(&res), res, damping, false))
 }
 
 /// Solves the IK of `frame` for `target`, writing the solution to `q_out` (nq). Starts
@@ -170,7 +173,7 @@ fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: 
 /// symmetric positive definite, a bad q_rest).
 #[allow(clippy::too_many_arguments)]
 pub fn solve_into(model: &Model, data: &mut Data, ws: &mut IkWorkspace, frame: usize, target: &IkTarget, q0: &[f64], opts: &IkOptions, q_out: &mut [f64]) -> Result<IkReport> {
-    let start = Instant::now();
+    let clock = Stopwatch::start(opts.budget_clock);
     model.check_frame(frame)?;
     model.check_q(q0)?;
     if q_out.len() != model.nq {
@@ -200,7 +203,7 @@ pub fn solve_into(model: &Model, data: &mut Data, ws: &mut IkWorkspace, frame: u
             ws.q_best.copy_from_slice(&ws.q);
             best = Some(run);
         }
-        let out_of_time = opts.time_budget.is_some_and(|t| start.elapsed().as_secs_f64() >= t);
+        let out_of_time = opts.time_budget.is_some_and(|t| clock.budget_elapsed() >= t);
         if run.converged || out_of_reach || restarts >= opts.restarts || out_of_time {
             break;
         }
@@ -226,7 +229,8 @@ pub fn solve_into(model: &Model, data: &mut Data, ws: &mut IkWorkspace, frame: u
         rotation_residual: b.res.er,
         damping: b.damping,
         secondary_converged: b.secondary_converged,
-        time: start.elapsed().as_secs_f64(),
+        time: clock.wall(),
+        cpu_time: clock.cpu(),
         reach: r,
     })
 }

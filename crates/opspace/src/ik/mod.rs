@@ -13,16 +13,20 @@
 //! * [`driver`]: runs from a seed (by default the middle of the joint ranges), random
 //!   restarts within a time budget or a restart count, the best configuration kept, and
 //!   `out_of_reach` only where established (the target beyond the arm's reach, [`reach`]).
+//! * [`clock`]: the clock of the time budget (the thread's CPU time by default, or the
+//!   wall clock).
 //! * [`batch`]: many targets in parallel (rayon), allocation-free after set-up.
 //!
 //! [`solve_into`] allocates nothing (all buffers are in [`IkWorkspace`]).
 
 pub mod batch;
+pub mod clock;
 pub mod driver;
 pub mod options;
 pub mod step;
 
 pub use batch::{solve_batch, IkBatch};
+pub use clock::{thread_cpu_time, BudgetClock};
 pub use driver::{inverse_kinematics, middle_configuration, middle_configuration_into, reach, solve_into};
 pub use options::{IkMethod, IkOptions, IkReport, IkResult, IkStatus, IkTarget};
 pub use step::IkWorkspace;

@@ -1,6 +1,7 @@
 //! What the solver is asked ([`IkTarget`], [`IkOptions`], [`IkMethod`]) and what it
 //! answers ([`IkStatus`], [`IkReport`], [`IkResult`]); the checks of the options.
 
+use super::clock::BudgetClock;
 use crate::error::{check_vector, Error, Result};
 use crate::linalg::{check_spd_into, Damping, InverseWorkspace};
 use crate::model::Model;
@@ -137,9 +138,13 @@ pub struct IkOptions {
     /// Largest number of random restarts (seeded by `seed`, uniform within the limits)
     /// after the first run.
     pub restarts: usize,
-    /// Wall-clock budget in seconds for all runs together; `None`: no time limit (then
-    /// `restarts` bounds the work, and the result is deterministic).
+    /// Budget in seconds for all runs together, on the clock `budget_clock`; `None`: no
+    /// time limit (then `restarts` bounds the work, and the result is deterministic).
     pub time_budget: Option<f64>,
+    /// The clock of `time_budget`: the calling thread's CPU time (default; the budget is
+    /// the solver's own work, independent of the machine's load) or the wall clock (a
+    /// bound on latency). See [`super::clock`].
+    pub budget_clock: BudgetClock,
     pub seed: u64,
     /// With a secondary objective: after the task converged, keep iterating (within
     /// `max_iterations`) until the step is below this (max |δq_i|); meanwhile the task
@@ -170,6 +175,7 @@ impl Default for IkOptions {
             stall_decrease: 0.05,
             restarts: 100_000,
             time_budget: Some(5e-3),
+            budget_clock: BudgetClock::ThreadCpu,
             seed: 0,
             secondary_tol: 1e-6,
             secondary_slack: 1e-3,
@@ -225,6 +231,9 @@ pub struct IkReport {
     pub secondary_converged: bool,
     /// Wall-clock time of the solve (s).
     pub time: f64,
+    /// CPU time of the calling thread during the solve (s; the wall time where the
+    /// platform has no thread CPU clock).
+    pub cpu_time: f64,
     /// The bound on the distance from the base that the frame can reach (m; ∞ with a
     /// floating base or an unbounded prismatic joint).
     pub reach: f64,
@@ -257,6 +266,7 @@ impl IkReport {
             damping: 0.0,
             secondary_converged: false,
             time: 0.0,
+            cpu_time: 0.0,
             reach: f64::NAN,
         }
     }
@@ -266,14 +276,15 @@ impl std::fmt::Display for IkReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "IK {}: {} (residual {:.3e} m, {:.3e} rad; {} iterations, {} restarts, {:.3} ms)",
+            "IK {}: {} (residual {:.3e} m, {:.3e} rad; {} iterations, {} restarts, {:.3} ms, {:.3} ms CPU)",
             if self.success { "succeeded" } else { "failed" },
             self.reason.name(),
             self.position_residual,
             self.rotation_residual,
             self.iterations,
             self.restarts,
-            self.time * 1e3
+            self.time * 1e3,
+            self.cpu_time * 1e3
         )
     }
 }
