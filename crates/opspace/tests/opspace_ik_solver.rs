@@ -267,3 +267,29 @@ fn restart_cap_and_time_budget_bound_the_work() {
     assert_eq!((r.reason, r.restarts), (IkStatus::NotConverged, 0));
     println!("{}", r.report);
 }
+
+#[test]
+fn the_budget_counts_the_solving_threads_cpu_time() {
+    // the thread CPU clock does not advance while the thread sleeps (it is descheduled)
+    let t0 = thread_cpu_time().expect("a thread CPU clock on this platform");
+    std::thread::sleep(std::time::Duration::from_millis(30));
+    let slept = thread_cpu_time().unwrap() - t0;
+    assert!(slept < 0.015, "CPU time advanced by {slept} s during a 30 ms sleep");
+    // a target no configuration attains: every run fails, so the solve ends only when the
+    // budget is spent, on the clock asked for
+    let model = panda();
+    let fid = model.frame_id("ee").unwrap();
+    let mut data = Data::new(&model);
+    let target = IkTarget::Pose(Transform::new(opspace::spatial::axis_angle(&Vec3::x(), std::f64::consts::PI), Vec3::new(0.0, 0.0, 0.05)));
+    for clock in [BudgetClock::ThreadCpu, BudgetClock::Wall] {
+        let opts = IkOptions { time_budget: Some(2e-3), budget_clock: clock, ..IkOptions::default() };
+        let r = inverse_kinematics(&model, &mut data, fid, &target, None, &opts).unwrap();
+        assert_eq!(r.reason, IkStatus::NotConverged);
+        assert!(r.restarts > 0);
+        let spent = if clock == BudgetClock::ThreadCpu { r.cpu_time } else { r.time };
+        assert!(spent >= 2e-3, "{clock:?}: stopped after {spent} s of a 2 ms budget");
+        // the thread's CPU time within the solve never exceeds the elapsed time
+        assert!(r.cpu_time <= r.time + 1e-4, "cpu {} > wall {}", r.cpu_time, r.time);
+        println!("{clock:?}: {}", r.report);
+    }
+}

@@ -90,8 +90,10 @@ fn beyond_reach(target: &IkTarget, mask: &[bool; 6], c: &crate::spatial::Vec3, r
 }
 
 /// One run from ws.q: steps until converged (then the nullspace phase, if any), the
-/// line search fails, E stagnates or `max_iterations`. Leaves its final configuration in ws.q.
-fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: &IkOptions) -> Result<RunResult> {
+/// line search fails, E stagnates (when `stall`) or `max_iterations`. Leaves its final
+/// configuration in ws.q. Without `stall` (the one run at a target beyond the reach: no
+/// restart follows) the run goes on while E decreases, towards the closest pose.
+fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: &IkOptions, stall: bool) -> Result<RunResult> {
     let m = task.m;
     let has_secondary = (opts.q_rest.is_some() && opts.posture_gain > 0.0) || opts.joint_limit_gain > 0.0;
     let within = |r: &Residual| r.ep <= opts.tol_position && r.er <= opts.tol_rotation;
@@ -131,7 +133,9 @@ fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: 
         }
         let mut found = line_search(model, data, ws, task, opts, res.f, secondary_phase, size)?;
         if found.is_none() && has_secondary {
-            // the secondary objective may be what blocks the descent: retry with the task alone
+            // the secondary objective may be what blocks the descent: retry with the task
+            // alone (the failed trials left ws.e and data at a trial: back to ws.q first)
+            task.evaluate(model, data, &ws.q, &mut ws.e)?;
             if let Step::Ready { damping: k, size } = compute_step(model, opts, ws, m, false)? {
                 damping = k;
                 found = line_search(model, data, ws, task, opts, res.f, false, size)?;
@@ -141,7 +145,7 @@ fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: 
         ws.q.copy_from_slice(&ws.q_trial);
         res = new;
         history[it % 64] = res.f;
-        if !secondary_phase && it >= window && res.f > (1.0 - opts.stall_decrease) * history[(it - window) % 64] {
+        if stall && !secondary_phase && it >= window && res.f > (1.0 - opts.stall_decrease) * history[(it - window) % 64] {
             break;
         }
     }
@@ -197,7 +201,7 @@ pub fn solve_into(model: &Model, data: &mut Data, ws: &mut IkWorkspace, frame: u
         if opts.respect_limits {
             clamp_limits(model, &mut ws.q);
         }
-        let run = run(model, data, ws, &task, opts)?;
+        let run = run(model, data, ws, &task, opts, !out_of_reach)?;
         total += run.iterations;
         if best.is_none_or(|b| run.converged || run.res.f < b.res.f) {
             ws.q_best.copy_from_slice(&ws.q);

@@ -135,6 +135,9 @@ pub struct IkOptions {
     /// decreased by a factor (1 − stall_decrease) over the last `stall_iterations`.
     pub stall_iterations: usize,
     pub stall_decrease: f64,
+    /// Armijo's constant c of the line search: a step is accepted when E decreases by at
+    /// least c times the decrease the Gauss–Newton model predicts (0: any decrease), in [0, 1).
+    pub sufficient_decrease: f64,
     /// Largest number of random restarts (seeded by `seed`, uniform within the limits)
     /// after the first run.
     pub restarts: usize,
@@ -161,9 +164,9 @@ impl Default for IkOptions {
             max_iterations: 30,
             tol_position: 1e-9,
             tol_rotation: 1e-9,
-            max_step: 0.5,
-            error_damping: 1.0,
-            linear_damping: 1e-3,
+            max_step: 1.0,
+            error_damping: 0.1,
+            linear_damping: 1e-4,
             rows: None,
             weights: [1.0; 6],
             gain: 1.0,
@@ -171,8 +174,9 @@ impl Default for IkOptions {
             posture_gain: 0.1,
             joint_limit_gain: 0.0,
             respect_limits: true,
-            stall_iterations: 10,
+            stall_iterations: 3,
             stall_decrease: 0.05,
+            sufficient_decrease: 0.1,
             restarts: 100_000,
             time_budget: Some(5e-3),
             budget_clock: BudgetClock::ThreadCpu,
@@ -338,6 +342,10 @@ pub(crate) fn validate_options(model: &Model, opts: &IkOptions, m: usize, inv: &
     positive("secondary_tol", opts.secondary_tol)?;
     positive("secondary_slack", opts.secondary_slack)?;
     non_negative("stall_decrease", opts.stall_decrease)?;
+    non_negative("sufficient_decrease", opts.sufficient_decrease)?;
+    if opts.sufficient_decrease >= 1.0 {
+        return Err(Error::invalid("sufficient_decrease", format!("must be in [0, 1), got {}", opts.sufficient_decrease)));
+    }
     if opts.max_iterations == 0 {
         return Err(Error::invalid("max_iterations", "must be at least 1"));
     }

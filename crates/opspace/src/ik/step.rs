@@ -312,13 +312,24 @@ fn nullspace_motion(opts: &IkOptions, ws: &mut IkWorkspace, m: usize) {
 }
 
 /// Backtracking along ws.dq from ws.q (the step scaled to max |δq_i| ≤ max_step, then
-/// halved up to 10 times). A trial is accepted when E decreases, or (`slack`) when both
-/// residuals stay within the secondary slack. On success ws.q_trial holds the new
-/// configuration, `data` its FK and ws.e its error. On failure `data` and ws.e are left
-/// at the last trial.
+/// halved up to 10 times). A trial α is accepted when E decreases by at least
+/// `sufficient_decrease` times the decrease the linear model predicts (Armijo's rule on
+/// the Gauss–Newton model: E − E(α) ≥ c (α ẽᵀJ̃δq − ½α²‖J̃δq‖²)), or (`slack`) when both
+/// residuals stay within the secondary slack. Plain decrease (c = 0) accepts steps that
+/// overshoot a curved valley by nearly 2×, and the run then zig-zags (linear convergence
+/// towards the stretched, singular closest pose of a target beyond the reach). On success
+/// ws.q_trial holds the new configuration, `data` its FK and ws.e its error. On failure
+/// `data` and ws.e are left at the last trial.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn line_search(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: &IkOptions, f: f64, slack: bool, size: f64) -> Result<Option<Residual>> {
     let nv = ws.nv;
+    // the model's slope g = ẽᵀJ̃δq and curvature h = ‖J̃δq‖² along the step (ws.e is at ws.q)
+    let (mut g, mut h) = (0.0, 0.0);
+    for r in 0..task.m {
+        let jd: f64 = (0..nv).map(|c| ws.j[(r, c)] * ws.dq[c]).sum();
+        g += ws.e[r] * jd;
+        h += jd * jd;
+    }
     let mut alpha = if size > opts.max_step { opts.max_step / size } else { 1.0 };
     for _ in 0..10 {
         for c in 0..nv {
@@ -330,7 +341,8 @@ pub(crate) fn line_search(model: &Model, data: &mut Data, ws: &mut IkWorkspace, 
             clamp_limits(model, &mut ws.q_trial);
         }
         let res = task.evaluate(model, data, &ws.q_trial, &mut ws.e)?;
-        if res.f < f || (slack && res.ep <= opts.secondary_slack && res.er <= opts.secondary_slack) {
+        let predicted = (alpha * g - 0.5 * alpha * alpha * h).max(0.0);
+        if (res.f < f && f - res.f >= opts.sufficient_decrease * predicted) || (slack && res.ep <= opts.secondary_slack && res.er <= opts.secondary_slack) {
             return Ok(Some(res));
         }
         alpha *= 0.5;
