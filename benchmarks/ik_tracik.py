@@ -10,17 +10,25 @@ q against the limits: a "success" whose FK misses the target by more than the ch
 tolerance counts as a false success.
 
 - opspace: ``robot.inverse_kinematics(T, tip, q0=mid)`` with its defaults (tolerance
-  1e-9 m / 1e-9 rad, time budget 5 ms), one call per target.
-- TRAC-IK: ``TracIK(base, tip, urdf)`` defaults: 5 ms timeout, epsilon 1e-5 (per twist
-  component), solve type Speed, one call per target.
+  1e-9 m / 1e-9 rad, time budget 5 ms), one call per target, twice: with the budget on
+  the solving thread's CPU clock (``budget_clock="cpu"``, the default) and on the wall
+  clock (``budget_clock="wall"``).
+- TRAC-IK: ``TracIK(base, tip, urdf)`` defaults: 5 ms timeout (wall clock, its only
+  clock), epsilon 1e-5 (per twist component), solve type Speed, one call per target. It
+  runs its two solvers (KDL Newton with random restarts, NLopt SQP) in two threads.
 - Pinocchio CLIK: the loop of Pinocchio's documentation (inverse-kinematics example):
   e = log6(oMf⁻¹ oMdes), J = −Jlog6(e⁻¹)·J_local, v = −Jᵀ(JJᵀ + 1e-12 I)⁻¹e,
-  q ← q ⊕ 0.1 v (here clamped into the limits), until ‖e‖ < 1e-5 or 1000 iterations.
+  q ← q ⊕ 0.1 v (here clamped into the limits), until ‖e‖ < 1e-5 or 1000 iterations,
+  on the first ``--pin-n`` targets (it is pure Python and slow).
 
-Times are wall-clock per call in Python (time.perf_counter), medians over the targets;
-all three pay one Python call per target. Ratios are opspace / peer. Run:
+The solvers are interleaved: target k goes to each solver in turn (the order rotated by
+k), so that they meet the same machine load. Times per call in Python: wall clock
+(time.perf_counter) and the process's CPU time (time.process_time, every thread: fair to
+TRAC-IK's two threads); medians and 95th percentiles over the targets; ratios are
+opspace / TRAC-IK of the medians. All solvers pay one Python call per target. Last, per
+arm, the success of opspace's defaults on as many position (3-D) targets. Run:
 
-    python benchmarks/ik_tracik.py [--n 1000] [--arms panda,ur5,...]
+    python benchmarks/ik_tracik.py [--n 1000] [--pin-n 200] [--arms panda,ur5,...] [--budget 0.005]
 """
 
 import argparse
@@ -107,60 +115,69 @@ class Arm:
         return np.linalg.norm(got[:3, 3] - T[:3, 3]) <= tol_p and rot_err(got[:3, :3], T[:3, :3]) <= tol_r
 
 
-# The core's defaults (IkOptions::default()), spelled out while the binding's own defaults
-# still differ: Levenberg–Marquardt (k = 1e-12 + λE + β‖e‖), 30 iterations per run,
-# restarts until the 5 ms budget is spent.
-OPSPACE_DEFAULTS = dict(method="damped", k=1e-12, error_damping=1.0, max_iterations=30, restarts=100000)
+def timed(fn):
+    """(result, wall s, process CPU s) of one call. Process CPU time counts every thread of
+    the process (TRAC-IK runs its two solvers in two threads)."""
+    w0, c0 = time.perf_counter(), time.process_time()
+    out = fn()
+    return out, time.perf_counter() - w0, time.process_time() - c0
 
 
-def run_opspace(arm, **kw):
-    times, ok, false = [], 0, 0
-    for T in arm.targets:
-        t0 = time.perf_counter()
-        r = arm.robot.inverse_kinematics(T, arm.tip, q0=arm.mid, **OPSPACE_DEFAULTS, **kw)
-        times.append(time.perf_counter() - t0)
-        if r.success:
-            if arm.check(r.q, T, 1e-8, 1e-8):
-                ok += 1
+class Tally:
+    def __init__(self):
+        self.ok, self.false, self.n, self.wall, self.cpu = 0, 0, 0, [], []
+
+    def add(self, success, checked, wall, cpu):
+        self.n += 1
+        self.wall.append(wall)
+        self.cpu.append(cpu)
+        if success:
+            if checked:
+                self.ok += 1
             else:
-                false += 1
-    return ok, false, np.median(times), np.mean(times)
+                self.false += 1
 
 
-def run_tracik(arm):
+def opspace_solver(arm, **kw):
+    """opspace with its defaults (1e-9 m / 1e-9 rad, 5 ms budget), ``kw`` overriding."""
+
+    def solve(T):
+        r = arm.robot.inverse_kinematics(T, arm.tip, q0=arm.mid, **kw)
+        return r.success, r.success and arm.check(r.q, T, 1e-8, 1e-8)
+
+    return solve
+
+
+def tracik_solver(arm, timeout):
     from trac_ik import TracIK
 
-    solver = TracIK(arm.base, arm.tip, arm.urdf)
+    solver = TracIK(arm.base, arm.tip, arm.urdf, timeout=timeout)
     assert solver.dof == len(arm.chain), (solver.dof, arm.chain)
     Tb_inv = np.linalg.inv(arm.T_base)
     seed = arm.mid[arm.chain].copy()
-    times, ok, false = [], 0, 0
-    for T in arm.targets:
+
+    def solve(T):
         Tl = Tb_inv @ T  # the target in the base link's frame
-        t0 = time.perf_counter()
         sol = solver.ik(Tl[:3, 3], Tl[:3, :3], seed)
-        times.append(time.perf_counter() - t0)
-        if sol is not None:
-            q = arm.mid.copy()
-            q[arm.chain] = sol
-            # TRAC-IK's epsilon bounds each twist component by 1e-5: the norm by √3·1e-5
-            if arm.check(q, T, 2e-5, 2e-5):
-                ok += 1
-            else:
-                false += 1
-    return ok, false, np.median(times), np.mean(times)
+        if sol is None:
+            return False, False
+        q = arm.mid.copy()
+        q[arm.chain] = sol
+        # TRAC-IK's epsilon bounds each twist component by 1e-5: the norm by √3·1e-5
+        return True, arm.check(q, T, 2e-5, 2e-5)
+
+    return solve
 
 
-def run_pin_clik(arm, eps=1e-5, it_max=1000, dt=0.1, damp=1e-12):
+def pin_clik_solver(arm, eps=1e-5, it_max=1000, dt=0.1, damp=1e-12):
     import pinocchio as pin
 
     model = pin.buildModelFromUrdf(arm.urdf)
     data = model.createData()
     fid = model.getFrameId(arm.tip)
-    names = list(arm.robot.joint_names)
     # opspace q index -> pinocchio q index (revolute: one coordinate; continuous: cos, sin)
     idx, cont = [], []
-    for name in names:
+    for name in arm.robot.joint_names:
         j = model.joints[model.getJointId(name)]
         idx.append(j.idx_q)
         cont.append(j.nq == 2)
@@ -178,55 +195,100 @@ def run_pin_clik(arm, eps=1e-5, it_max=1000, dt=0.1, damp=1e-12):
         return np.array([np.arctan2(qp[i + 1], qp[i]) if c else qp[i] for i, c in zip(idx, cont)])
 
     lo, hi = model.lowerPositionLimit, model.upperPositionLimit
-    times, ok, false = [], 0, 0
-    for T in arm.targets:
+    lo_ok, hi_ok = np.isfinite(lo) & (lo > -1e10), np.isfinite(hi) & (hi < 1e10)
+
+    def solve(T):
         oMdes = pin.SE3(T[:3, :3], T[:3, 3])
-        t0 = time.perf_counter()
         q = to_pin(arm.mid)
-        success = False
         for _ in range(it_max):
             pin.framesForwardKinematics(model, data, q)
             iMd = data.oMf[fid].actInv(oMdes)
             err = pin.log(iMd).vector
             if np.linalg.norm(err) < eps:
-                success = True
-                break
+                return True, arm.check(from_pin(q), T, 2e-5, 2e-5)
             J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
             J = -pin.Jlog6(iMd.inverse()) @ J
             v = -J.T @ np.linalg.solve(J @ J.T + damp * np.eye(6), err)
             q = pin.integrate(model, q, v * dt)
-            q = np.where(np.isfinite(lo) & (lo > -1e10), np.maximum(q, lo), q)
-            q = np.where(np.isfinite(hi) & (hi < 1e10), np.minimum(q, hi), q)
-        times.append(time.perf_counter() - t0)
-        if success:
-            if arm.check(from_pin(q), T, 2e-5, 2e-5):
-                ok += 1
-            else:
-                false += 1
-    return ok, false, np.median(times), np.mean(times)
+            q = np.where(lo_ok, np.maximum(q, lo), q)
+            q = np.where(hi_ok, np.minimum(q, hi), q)
+        return False, False
+
+    return solve
+
+
+def run_arm(arm, solvers, n_of):
+    """Every target through every solver, interleaved: target k goes to the solvers in an
+    order rotated by k, so that all of them meet the same load. ``n_of[name]``: how many of
+    the targets that solver gets (the slow Pinocchio loop gets the first few)."""
+    names = list(solvers)
+    tallies = {name: Tally() for name in names}
+    for k, T in enumerate(arm.targets):
+        for i in range(len(names)):
+            name = names[(k + i) % len(names)]
+            if k >= n_of.get(name, len(arm.targets)):
+                continue
+            (success, checked), wall, cpu = timed(lambda: solvers[name](T))
+            tallies[name].add(success, checked, wall, cpu)
+    return tallies
+
+
+def position_success(arm, n, seed):
+    """opspace on n position targets (the tip position at random configurations): the
+    fraction solved (FK-checked) with the defaults, one call per target."""
+    rng = np.random.default_rng(seed + 1)
+    lo_c = np.where(np.isfinite(arm.lo), arm.lo, -np.pi)
+    hi_c = np.where(np.isfinite(arm.hi), arm.hi, np.pi)
+    Q = np.tile(arm.mid, (n, 1))
+    Q[:, arm.chain] = rng.uniform(lo_c[arm.chain], hi_c[arm.chain], size=(n, len(arm.chain)))
+    P = arm.robot.frame_pose(Q, arm.tip)[:, :3, 3]
+    ok = false = 0
+    for p in P:
+        r = arm.robot.inverse_kinematics(p, arm.tip, q0=arm.mid)
+        if r.success:
+            got = arm.robot.frame_pose(r.q, arm.tip)[:3, 3]
+            good = np.linalg.norm(got - p) <= 1e-8 and np.all(r.q >= arm.lo) and np.all(r.q <= arm.hi)
+            ok += good
+            false += not good
+    return ok, false
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--n", type=int, default=1000)
+    ap.add_argument("--pin-n", type=int, default=200, help="targets per arm for the (slow, pure Python) Pinocchio CLIK loop; 0: none")
     ap.add_argument("--arms", default=",".join(ARMS))
-    ap.add_argument("--no-pin", action="store_true", help="skip the (slow, pure Python) Pinocchio CLIK loop")
     ap.add_argument("--seed", type=int, default=13)
+    ap.add_argument("--budget", type=float, default=5e-3, help="the time budget of opspace and TRAC-IK (s)")
     a = ap.parse_args()
+    print(f"{a.n} random reachable 6-D targets per arm (seed {a.seed}; Pinocchio CLIK: the first {a.pin_n}); start: middle of the joint ranges;")
+    print(f"budget {1e3 * a.budget:g} ms; solvers interleaved per target; load average at start {os.getloadavg()[0]:.1f}")
+    head = f"{'arm':8} {'solver':18} {'success':>8} {'false':>5} {'wall ms: median':>16} {'p95':>7} {'CPU ms: median':>15} {'p95':>7} {'median / TRAC-IK: wall':>23} {'CPU':>6}"
+    print(head)
     rows = []
-    print(f"{a.n} random reachable 6-D targets per arm (seed {a.seed}); start: middle of the joint ranges")
-    print(f"{'arm':8} {'solver':22} {'success':>9} {'false':>5} {'median ms':>10} {'mean ms':>9} {'median ratio':>13}")
     for name in a.arms.split(","):
         arm = Arm(name, a.n, a.seed)
-        res = {"opspace": run_opspace(arm), "TRAC-IK": run_tracik(arm)}
-        if not a.no_pin:
-            res["pin CLIK"] = run_pin_clik(arm)
-        med0 = res["opspace"][2]
-        for solver, (ok, false, med, mean) in res.items():
-            ratio = "" if solver == "opspace" else f"{med0 / med:.3f}"
-            print(f"{name:8} {solver:22} {100 * ok / a.n:8.1f}% {false:5d} {1e3 * med:10.4f} {1e3 * mean:9.4f} {ratio:>13}")
-            rows.append((name, solver, ok, false, med, mean))
+        solvers = {
+            "opspace (CPU budget)": opspace_solver(arm, time_budget=a.budget, budget_clock="cpu"),
+            "opspace (wall budget)": opspace_solver(arm, time_budget=a.budget, budget_clock="wall"),
+            "TRAC-IK": tracik_solver(arm, a.budget),
+        }
+        n_of = {}
+        if a.pin_n > 0:
+            solvers["Pinocchio CLIK"] = pin_clik_solver(arm)
+            n_of["Pinocchio CLIK"] = min(a.pin_n, a.n)
+        tallies = run_arm(arm, solvers, n_of)
+        ref = tallies["TRAC-IK"]
+        for solver, t in tallies.items():
+            wm, w95 = np.median(t.wall), np.percentile(t.wall, 95)
+            cm, c95 = np.median(t.cpu), np.percentile(t.cpu, 95)
+            ratio = "" if solver == "TRAC-IK" else f"{wm / np.median(ref.wall):23.3f} {cm / np.median(ref.cpu):6.3f}"
+            print(f"{name:8} {solver:21} {100 * t.ok / t.n:7.1f}% {t.false:5d} {1e3 * wm:13.4f} {1e3 * w95:7.3f} {1e3 * cm:15.4f} {1e3 * c95:7.3f} {ratio}")
+            rows.append((name, solver, t.ok, t.n, t.false, wm, w95, cm, c95))
+        ok, false = position_success(arm, a.n, a.seed)
+        print(f"{name:8} {'opspace position':21} {100 * ok / a.n:7.1f}% {false:5d}   (3-D targets, defaults)")
         sys.stdout.flush()
+    print(f"load average at end {os.getloadavg()[0]:.1f}")
     return rows
 
 

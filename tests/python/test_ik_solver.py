@@ -36,10 +36,10 @@ def test_success_rate_over_1000_random_reachable_targets(name):
     else:
         pair, robot, frame = None, opspace.models.load(name), "ee"
     lines = []
-    # "5 restarts": the Levenberg–Marquardt settings of the core's IkOptions::default()
-    # (30 iterations per run), so that 6 runs fit the time budget even in a debug build
-    lm = {"method": "damped", "k": 1e-12, "error_damping": 1.0, "max_iterations": 30}
-    for label, kw, floor in [("default", {}, 0.5), ("5 restarts", {"restarts": 5, **lm}, 0.85)]:
+    # "5 restarts": the defaults (the core's IkOptions::default(), 30 iterations per run)
+    # with at most 5 restarts; the budget counts the thread's CPU time, so that 6 runs fit
+    # it even in a debug build on a loaded machine
+    for label, kw, floor in [("default", {}, 0.5), ("5 restarts", {"restarts": 5}, 0.85)]:
         T, res = solve_1000(robot, frame, HOME[name], **kw)
         rate = res.success.mean()
         med = np.median(res.iterations[res.success])
