@@ -21,8 +21,8 @@ tolerance counts as a false success.
   q ← q ⊕ 0.1 v (here clamped into the limits), until ‖e‖ < 1e-5 or 1000 iterations,
   on the first ``--pin-n`` targets (it is pure Python and slow).
 
-The solvers are interleaved: target k goes to each solver in turn (the order rotated by
-k), so that they meet the same machine load. Times per call in Python: wall clock
+The solvers are interleaved: target k goes to each solver in turn (in a random order),
+so that they meet the same machine load. Times per call in Python: wall clock
 (time.perf_counter) and the process's CPU time (time.process_time, every thread: fair to
 TRAC-IK's two threads); medians and 95th percentiles over the targets; ratios are
 opspace / TRAC-IK of the medians. All solvers pay one Python call per target. Last, per
@@ -217,15 +217,19 @@ def pin_clik_solver(arm, eps=1e-5, it_max=1000, dt=0.1, damp=1e-12):
     return solve
 
 
-def run_arm(arm, solvers, n_of):
-    """Every target through every solver, interleaved: target k goes to the solvers in an
-    order rotated by k, so that all of them meet the same load. ``n_of[name]``: how many of
-    the targets that solver gets (the slow Pinocchio loop gets the first few)."""
+def run_arm(arm, solvers, n_of, seed):
+    """Every target through every solver, interleaved: target k goes to the solvers in a
+    random order (seeded), so that all of them meet the same load and each follows each
+    other equally often (the solver that runs after the Python CLIK loop finds cold caches:
+    in a fixed rotation one solver would always pay that, 10-15 us of a 50 us median).
+    ``n_of[name]``: how many of the targets that solver gets (the slow Pinocchio loop gets
+    the first few)."""
     names = list(solvers)
     tallies = {name: Tally() for name in names}
+    rng = np.random.default_rng(seed + 2)
     for k, T in enumerate(arm.targets):
-        for i in range(len(names)):
-            name = names[(k + i) % len(names)]
+        for i in rng.permutation(len(names)):
+            name = names[i]
             if k >= n_of.get(name, len(arm.targets)):
                 continue
             (success, checked), wall, cpu = timed(lambda: solvers[name](T))
@@ -277,7 +281,7 @@ def main():
         if a.pin_n > 0:
             solvers["Pinocchio CLIK"] = pin_clik_solver(arm)
             n_of["Pinocchio CLIK"] = min(a.pin_n, a.n)
-        tallies = run_arm(arm, solvers, n_of)
+        tallies = run_arm(arm, solvers, n_of, a.seed)
         ref = tallies["TRAC-IK"]
         for solver, t in tallies.items():
             wm, w95 = np.median(t.wall), np.percentile(t.wall, 95)

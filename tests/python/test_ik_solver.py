@@ -36,7 +36,7 @@ def test_success_rate_over_1000_random_reachable_targets(name):
     else:
         pair, robot, frame = None, opspace.models.load(name), "ee"
     lines = []
-    # "5 restarts": the defaults (the core's IkOptions::default(), 30 iterations per run)
+    # "5 restarts": the defaults (the core's IkOptions::default(), 100 iterations per run)
     # with at most 5 restarts; the budget counts the thread's CPU time, so that 6 runs fit
     # it even in a debug build on a loaded machine
     for label, kw, floor in [("default", {}, 0.5), ("5 restarts", {"restarts": 5}, 0.85)]:

@@ -261,7 +261,7 @@ fn restart_cap_and_time_budget_bound_the_work() {
     let r = inverse_kinematics(&model, &mut data, fid, &target, None, &IkOptions::deterministic(7)).unwrap();
     assert_eq!(r.reason, IkStatus::NotConverged);
     assert_eq!(r.restarts, 7);
-    assert!(r.iterations <= 8 * 30);
+    assert!(r.iterations <= 8 * IkOptions::default().max_iterations);
     // a budget that is spent after the first run: no restart
     let r = inverse_kinematics(&model, &mut data, fid, &target, None, &IkOptions { time_budget: Some(1e-9), ..IkOptions::default() }).unwrap();
     assert_eq!((r.reason, r.restarts), (IkStatus::NotConverged, 0));

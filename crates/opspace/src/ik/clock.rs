@@ -80,4 +80,11 @@ impl Stopwatch {
             BudgetClock::Wall => self.wall(),
         }
     }
+
+    /// Whether `budget` (s) is spent on the budget's clock. A thread's CPU time never
+    /// exceeds the elapsed time, so the (cheap, vDSO) wall clock answers while it is below
+    /// the budget, and the CPU clock (a system call) is read only after that.
+    pub fn spent(&self, budget: f64) -> bool {
+        self.wall() >= budget && self.budget_elapsed() >= budget
+    }
 }

@@ -207,8 +207,8 @@ pub fn solve_into(model: &Model, data: &mut Data, ws: &mut IkWorkspace, frame: u
             ws.q_best.copy_from_slice(&ws.q);
             best = Some(run);
         }
-        let out_of_time = opts.time_budget.is_some_and(|t| clock.budget_elapsed() >= t);
-        if run.converged || out_of_reach || restarts >= opts.restarts || out_of_time {
+        // (the clock is read only when a restart would follow)
+        if run.converged || out_of_reach || restarts >= opts.restarts || opts.time_budget.is_some_and(|t| clock.spent(t)) {
             break;
         }
         model.random_configuration_into(&mut rng, &mut ws.q);

@@ -161,7 +161,7 @@ impl Default for IkOptions {
     fn default() -> Self {
         IkOptions {
             method: IkMethod::default(),
-            max_iterations: 30,
+            max_iterations: 100,
             tol_position: 1e-9,
             tol_rotation: 1e-9,
             max_step: 1.0,
