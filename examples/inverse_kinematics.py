@@ -4,7 +4,7 @@ nullspace, and a batch of random reachable targets solved in parallel.
 
 Each solve is checked by forward kinematics. The solver is Levenberg–Marquardt with
 Sugihara's error-dependent damping, the joint limits inside the step, and random
-restarts within a time budget (docs/inverse_kinematics.md).
+restarts within a time budget of the thread's CPU time (docs/inverse_kinematics.md).
 
     python examples/inverse_kinematics.py [--quick]
 """
@@ -33,6 +33,12 @@ def main():
     print(f"pose target: {r.reason} after {r.iterations} iterations, {r.restarts} restarts, {1e3 * r.time:.3f} ms")
     print(f"pose target: max |T - T_target| = {np.abs(got - T).max():.2e}")
     assert r.success
+
+    # the budget counts the solving thread's CPU time (default: another process's load does
+    # not shorten the solver's work); budget_clock="wall" makes it a bound on latency
+    r = robot.inverse_kinematics(T, "ee", time_budget=1e-3, budget_clock="wall")
+    print(f"wall-clock budget of 1 ms: {r.reason}, {1e3 * r.time:.3f} ms wall, {1e3 * r.cpu_time:.3f} ms CPU")
+    assert r.success and r.cpu_time <= r.time + 1e-4
 
     # an orientation (3x3): the position is free
     r = robot.inverse_kinematics(T[:3, :3], "ee")
