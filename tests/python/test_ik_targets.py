@@ -74,9 +74,11 @@ def test_result_prints_what_a_user_needs():
     robot = opspace.models.load("panda")
     r = robot.inverse_kinematics([0.5, 0, 0.5], "ee")
     text = repr(r)
-    for field in ("success=True", "reason='converged'", "position_residual=", "rotation_residual=", "iterations=", "restarts=", "time="):
+    for field in ("success=True", "reason='converged'", "position_residual=", "rotation_residual=", "iterations=", "restarts=", "time=", "cpu_time="):
         assert field in text, text
     assert 0 < r.time < 1 and r.reach > 0.8
+    # the thread's CPU time within the solve cannot exceed the elapsed time
+    assert 0 < r.cpu_time <= r.time + 1e-4
     far = robot.inverse_kinematics([0, 0, 3.0], "ee")
     assert far.reason == "out_of_reach" and far.restarts == 0 and far.position_residual > 3.0 - 0.333 - far.reach - 1e-9
 
@@ -119,6 +121,8 @@ def test_bad_targets_rows_and_weights():
         robot.inverse_kinematics([0.5, 0, 0.5], "ee", weights=(1.0, 2.0, 3.0))
     with pytest.raises(opspace.InvalidArgumentError, match="time_budget"):
         robot.inverse_kinematics([0.5, 0, 0.5], "ee", time_budget=0.0)
+    with pytest.raises(opspace.InvalidArgumentError, match="budget_clock"):
+        robot.inverse_kinematics([0.5, 0, 0.5], "ee", budget_clock="cpu_time")
     bad = np.eye(3) * 1.1
     with pytest.raises(opspace.InvalidArgumentError):
         robot.inverse_kinematics(bad, "ee")
