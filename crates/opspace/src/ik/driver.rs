@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::kinematics::forward_kinematics;
 use crate::model::{JointKind, Model};
 use crate::rng::Rng;
-use std::time::Instant;
+use super::clock::Stopwatch;
 
 /// How one run ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -90,8 +90,10 @@ fn beyond_reach(target: &IkTarget, mask: &[bool; 6], c: &crate::spatial::Vec3, r
 }
 
 /// One run from ws.q: steps until converged (then the nullspace phase, if any), the
-/// line search fails, E stagnates or `max_iterations`. Leaves its final configuration in ws.q.
-fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: &IkOptions) -> Result<RunResult> {
+/// line search fails, E stagnates (when `stall`) or `max_iterations`. Leaves its final
+/// configuration in ws.q. Without `stall` (the one run at a target beyond the reach: no
+/// restart follows) the run goes on while E decreases, towards the closest pose.
+fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: &IkOptions, stall: bool) -> Result<RunResult> {
     let m = task.m;
     let has_secondary = (opts.q_rest.is_some() && opts.posture_gain > 0.0) || opts.joint_limit_gain > 0.0;
     let within = |r: &Residual| r.ep <= opts.tol_position && r.er <= opts.tol_rotation;
@@ -105,6 +107,8 @@ fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: 
     let mut history = [0.0f64; 64];
     let window = opts.stall_iterations.clamp(1, 63);
     let out = |it: usize, converged: bool, res: Residual, damping: f64, sec: bool| RunResult { converged, iterations: it, res, damping, secondary_converged: sec };
+    // steps computed so far (a run that ends early reports these, not max_iterations)
+    let mut steps = 0;
     for it in 0..opts.max_iterations {
         let task_done = within(&res);
         if task_done {
@@ -116,6 +120,7 @@ fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: 
             conv = res;
         }
         task.jacobian(model, data, ws)?;
+        steps = it + 1;
         let size = match compute_step(model, opts, ws, m, has_secondary)? {
             Step::Ready { damping: k, size } => {
                 damping = k;
@@ -128,7 +133,9 @@ fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: 
         }
         let mut found = line_search(model, data, ws, task, opts, res.f, secondary_phase, size)?;
         if found.is_none() && has_secondary {
-            // the secondary objective may be what blocks the descent: retry with the task alone
+            // the secondary objective may be what blocks the descent: retry with the task
+            // alone (the failed trials left ws.e and data at a trial: back to ws.q first)
+            task.evaluate(model, data, &ws.q, &mut ws.e)?;
             if let Step::Ready { damping: k, size } = compute_step(model, opts, ws, m, false)? {
                 damping = k;
                 found = line_search(model, data, ws, task, opts, res.f, false, size)?;
@@ -138,20 +145,20 @@ fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: 
         ws.q.copy_from_slice(&ws.q_trial);
         res = new;
         history[it % 64] = res.f;
-        if !secondary_phase && it >= window && res.f > (1.0 - opts.stall_decrease) * history[(it - window) % 64] {
+        if stall && !secondary_phase && it >= window && res.f > (1.0 - opts.stall_decrease) * history[(it - window) % 64] {
             break;
         }
     }
     if secondary_phase {
         if !within(&res) {
             ws.q.copy_from_slice(&ws.q_conv);
-            return Ok(out(opts.max_iterations, true, conv, damping, false));
+            return Ok(out(steps, true, conv, damping, false));
         }
-        return Ok(out(opts.max_iterations, true, res, damping, false));
+        return Ok(out(steps, true, res, damping, false));
     }
     // the last evaluation may have been a rejected trial: re-evaluate at ws.q
     let res = task.evaluate(model, data, &ws.q, &mut ws.e)?;
-    Ok(out(opts.max_iterations, within(&res), res, damping, false))
+    Ok(out(steps, within(&res), res, damping, false))
 }
 
 /// Solves the IK of `frame` for `target`, writing the solution to `q_out` (nq). Starts
@@ -170,7 +177,7 @@ fn run(model: &Model, data: &mut Data, ws: &mut IkWorkspace, task: &Task, opts: 
 /// symmetric positive definite, a bad q_rest).
 #[allow(clippy::too_many_arguments)]
 pub fn solve_into(model: &Model, data: &mut Data, ws: &mut IkWorkspace, frame: usize, target: &IkTarget, q0: &[f64], opts: &IkOptions, q_out: &mut [f64]) -> Result<IkReport> {
-    let start = Instant::now();
+    let clock = Stopwatch::start(opts.budget_clock);
     model.check_frame(frame)?;
     model.check_q(q0)?;
     if q_out.len() != model.nq {
@@ -194,14 +201,14 @@ pub fn solve_into(model: &Model, data: &mut Data, ws: &mut IkWorkspace, frame: u
         if opts.respect_limits {
             clamp_limits(model, &mut ws.q);
         }
-        let run = run(model, data, ws, &task, opts)?;
+        let run = run(model, data, ws, &task, opts, !out_of_reach)?;
         total += run.iterations;
         if best.is_none_or(|b| run.converged || run.res.f < b.res.f) {
             ws.q_best.copy_from_slice(&ws.q);
             best = Some(run);
         }
-        let out_of_time = opts.time_budget.is_some_and(|t| start.elapsed().as_secs_f64() >= t);
-        if run.converged || out_of_reach || restarts >= opts.restarts || out_of_time {
+        // (the clock is read only when a restart would follow)
+        if run.converged || out_of_reach || restarts >= opts.restarts || opts.time_budget.is_some_and(|t| clock.spent(t)) {
             break;
         }
         model.random_configuration_into(&mut rng, &mut ws.q);
@@ -226,7 +233,8 @@ pub fn solve_into(model: &Model, data: &mut Data, ws: &mut IkWorkspace, frame: u
         rotation_residual: b.res.er,
         damping: b.damping,
         secondary_converged: b.secondary_converged,
-        time: start.elapsed().as_secs_f64(),
+        time: clock.wall(),
+        cpu_time: clock.cpu(),
         reach: r,
     })
 }
