@@ -47,6 +47,13 @@ class Robot(_core.Robot):
         return robot
 
 
+    def __reduce__(self):
+        # pickled as its constructor call (see the Rust docs of the bindings' pickle.rs), and
+        # where it came from (for MuJoCo)
+        rebuild, args = super().__reduce__()
+        source = getattr(self, "_source", None)
+        return (rebuild, args) if source is None else (rebuild, args, (None, {"_source": source}))
+
     @classmethod
     def from_mjcf(cls, path, constraints="refuse"):
         """Loads an MJCF file compiled by MuJoCo's own compiler (defaults,

@@ -178,56 +178,56 @@ class Robot:
         """The neutral configuration (zeros clamped into limits; identity base pose)."""
     def random_configuration(self, seed: int = 0, n: Optional[int] = None) -> _Array:
         """A configuration drawn uniformly within the limits ((n, nq) with ``n``), reproducible by ``seed``."""
-    def integrate(self, q: _ArrayLike, v: _ArrayLike, dt: float = 1.0) -> _Array:
+    def integrate(self, q: _ArrayLike, v: _ArrayLike, dt: float = 1.0, *, out: Optional[_Array] = None) -> _Array:
         """``q ⊕ v·dt`` on the configuration manifold (quaternion-aware). Batchable."""
-    def difference(self, q0: _ArrayLike, q1: _ArrayLike) -> _Array:
+    def difference(self, q0: _ArrayLike, q1: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """The velocity v with ``integrate(q0, v, 1) == q1``. Batchable."""
-    def frame_pose(self, q: _ArrayLike, frame: _Frame) -> _Array:
+    def frame_pose(self, q: _ArrayLike, frame: _Frame, *, out: Optional[_Array] = None) -> _Array:
         """World pose (4, 4) of ``frame`` at q. Batchable."""
-    def frame_poses(self, q: _ArrayLike) -> _Array:
+    def frame_poses(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """World poses of every frame (nframes, 4, 4), in ``frame_names`` order. Batchable."""
-    def jacobian(self, q: _ArrayLike, frame: _Frame, expressed: _Expressed = "world", point: Optional[_ArrayLike] = None) -> _Array:
+    def jacobian(self, q: _ArrayLike, frame: _Frame, expressed: _Expressed = "world", point: Optional[_ArrayLike] = None, *, out: Optional[_Array] = None) -> _Array:
         """Jacobian (6, nv), rows [linear; angular], in "world" (⁰J) or "local" (¹J) axes. Batchable."""
     def jacobian_dot_times_v(
-        self, q: _ArrayLike, v: _ArrayLike, frame: _Frame, expressed: _Expressed = "world", point: Optional[_ArrayLike] = None
+        self, q: _ArrayLike, v: _ArrayLike, frame: _Frame, expressed: _Expressed = "world", point: Optional[_ArrayLike] = None, *, out: Optional[_Array] = None
     ) -> _Array:
         """J̇q̇ (6,): the classical acceleration of the point and the angular acceleration at q̈ = 0. Batchable."""
-    def jacobian_dot(self, q: _ArrayLike, v: _ArrayLike, frame: _Frame, expressed: _Expressed = "world", point: Optional[_ArrayLike] = None) -> _Array:
+    def jacobian_dot(self, q: _ArrayLike, v: _ArrayLike, frame: _Frame, expressed: _Expressed = "world", point: Optional[_ArrayLike] = None, *, out: Optional[_Array] = None) -> _Array:
         """J̇ (6, nv), the time derivative of the Jacobian. Batchable."""
-    def frame_velocity(self, q: _ArrayLike, v: _ArrayLike, frame: _Frame, expressed: _Expressed = "world", point: Optional[_ArrayLike] = None) -> _Array:
+    def frame_velocity(self, q: _ArrayLike, v: _ArrayLike, frame: _Frame, expressed: _Expressed = "world", point: Optional[_ArrayLike] = None, *, out: Optional[_Array] = None) -> _Array:
         """Frame velocity J q̇ (6,) = [linear; angular]. Batchable."""
     # ---- joint-space dynamics (dynamics.rs)
-    def mass_matrix(self, q: _ArrayLike) -> _Array:
+    def mass_matrix(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """The joint-space inertia matrix A(q) (nv, nv), full and symmetric (CRBA). Batchable."""
-    def mass_matrix_inverse(self, q: _ArrayLike) -> _Array:
+    def mass_matrix_inverse(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """A(q)⁻¹ (nv, nv), from the sparse LTDL factorization of A. Batchable."""
-    def coriolis_centrifugal(self, q: _ArrayLike, v: _ArrayLike) -> _Array:
+    def coriolis_centrifugal(self, q: _ArrayLike, v: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """The centrifugal and Coriolis vector b(q, q̇) (nv,). Batchable."""
-    def gravity(self, q: _ArrayLike) -> _Array:
+    def gravity(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """The gravity vector g(q) (nv,), as in A q̈ + b + g = Γ. Batchable."""
-    def inverse_dynamics(self, q: _ArrayLike, v: _ArrayLike, a: _ArrayLike, f_ext: Optional[_ArrayLike] = None) -> _Array:
+    def inverse_dynamics(self, q: _ArrayLike, v: _ArrayLike, a: _ArrayLike, f_ext: Optional[_ArrayLike] = None, *, out: Optional[_Array] = None) -> _Array:
         """Γ = A q̈ + b + g − Σ Jᵀ f_ext (RNEA); ``f_ext`` (nbodies, 6) body wrenches [force, moment]. Batchable."""
-    def forward_dynamics(self, q: _ArrayLike, v: _ArrayLike, tau: _ArrayLike, f_ext: Optional[_ArrayLike] = None) -> _Array:
+    def forward_dynamics(self, q: _ArrayLike, v: _ArrayLike, tau: _ArrayLike, f_ext: Optional[_ArrayLike] = None, *, out: Optional[_Array] = None) -> _Array:
         """q̈ (nv,) with A q̈ + b + g − Σ Jᵀ f_ext = Γ (ABA). Batchable."""
-    def christoffel(self, q: _ArrayLike) -> _Array:
+    def christoffel(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """The Christoffel symbols (nv, nv, nv), ``[i, j, k] = b_ijk``. Batchable."""
-    def mass_matrix_derivatives(self, q: _ArrayLike) -> _Array:
+    def mass_matrix_derivatives(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """∂A/∂q (nv, nv, nv), ``[k, i, j] = ∂a_ij/∂q_k`` (analytic). Batchable."""
-    def christoffel_c(self, q: _ArrayLike) -> _Array:
+    def christoffel_c(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """The notes' C(q) (nv, nv): ``C[i, j] = b_i,jj``. Batchable."""
-    def christoffel_b(self, q: _ArrayLike) -> _Array:
+    def christoffel_b(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """The notes' B(q) (nv, nv(nv−1)/2): ``B[i, (j,k)] = 2 b_i,jk`` for j < k. Batchable."""
-    def pair_products(self, v: _ArrayLike) -> _Array:
+    def pair_products(self, v: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """``[q̇q̇] = (q̇_1 q̇_2, q̇_1 q̇_3, …, q̇_{n−1} q̇_n)``, the vector B(q) multiplies. Batchable."""
-    def coriolis_matrix(self, q: _ArrayLike, v: _ArrayLike) -> _Array:
+    def coriolis_matrix(self, q: _ArrayLike, v: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """A Coriolis matrix C(q, q̇) (nv, nv) with C q̇ = b and Ȧ − 2C skew-symmetric. Batchable."""
-    def mass_matrix_explicit(self, q: _ArrayLike) -> _Array:
+    def mass_matrix_explicit(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """The notes' explicit A = Σ (m_i J_viᵀ J_vi + J_ωiᵀ I_i J_ωi) (reference). Batchable."""
-    def gravity_explicit(self, q: _ArrayLike) -> _Array:
+    def gravity_explicit(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """The notes' explicit g = −Σ J_viᵀ m_i g (reference). Batchable."""
-    def kinetic_energy(self, q: _ArrayLike, v: _ArrayLike) -> Union[float, _Array]:
+    def kinetic_energy(self, q: _ArrayLike, v: _ArrayLike, *, out: Optional[_Array] = None) -> Union[float, _Array]:
         """Kinetic energy ½ q̇ᵀ A q̇ (a float, or (N,) for a batch)."""
-    def potential_energy(self, q: _ArrayLike) -> Union[float, _Array]:
+    def potential_energy(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> Union[float, _Array]:
         """Potential energy of gravity −Σ m_i gᵀ c_i (a float, or (N,) for a batch)."""
     # ---- operational-space dynamics (task.rs)
     def opspace_dynamics(
@@ -245,27 +245,27 @@ class Robot:
 
     # ---- task coordinates (task.rs), singularities (linalg.rs), inverse kinematics (ik.rs)
     def task_coordinates(
-        self, q: _ArrayLike, frame: _Frame, position: str = "cartesian", rotation: Optional[str] = "quaternion", point: Optional[_ArrayLike] = None
+        self, q: _ArrayLike, frame: _Frame, position: str = "cartesian", rotation: Optional[str] = "quaternion", point: Optional[_ArrayLike] = None, *, out: Optional[_Array] = None
     ) -> _Array:
         """Task coordinates x(q) = [x_p; x_r] of ``frame`` (rotation default "quaternion"; None: position only). Batchable."""
     def task_jacobian(
-        self, q: _ArrayLike, frame: _Frame, position: str = "cartesian", rotation: Optional[str] = "quaternion", point: Optional[_ArrayLike] = None
+        self, q: _ArrayLike, frame: _Frame, position: str = "cartesian", rotation: Optional[str] = "quaternion", point: Optional[_ArrayLike] = None, *, out: Optional[_Array] = None
     ) -> _Array:
         """The task Jacobian J_x = E(x) J0 (m, nv) (rotation default "quaternion"); ω in world axes. Batchable."""
-    def singular_values(self, q: _ArrayLike, frame: _Frame, task: str = "pose", point: Optional[_ArrayLike] = None) -> _Array:
+    def singular_values(self, q: _ArrayLike, frame: _Frame, task: str = "pose", point: Optional[_ArrayLike] = None, *, out: Optional[_Array] = None) -> _Array:
         """Singular values (decreasing) of the basic Jacobian: ``task`` "pose" (6 rows), "position" or "orientation". Batchable."""
-    def manipulability(self, q: _ArrayLike, frame: _Frame, task: str = "pose", point: Optional[_ArrayLike] = None) -> Union[float, _Array]:
+    def manipulability(self, q: _ArrayLike, frame: _Frame, task: str = "pose", point: Optional[_ArrayLike] = None, *, out: Optional[_Array] = None) -> Union[float, _Array]:
         """Yoshikawa's manipulability √det(JJᵀ) of the basic Jacobian (a float, or (N,) for a batch)."""
     # ---- centre of mass and supports (wholebody.rs)
-    def com(self, q: _ArrayLike) -> _Array:
+    def com(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """The centre of mass c(q) (3,), world axes. Batchable."""
-    def com_jacobian(self, q: _ArrayLike) -> _Array:
+    def com_jacobian(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """The centre-of-mass Jacobian J_c(q) (3, nv). Batchable."""
-    def com_jacobian_dot_times_v(self, q: _ArrayLike, v: _ArrayLike) -> _Array:
+    def com_jacobian_dot_times_v(self, q: _ArrayLike, v: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """J̇_c q̇ (3,). Batchable."""
-    def centroidal_momentum(self, q: _ArrayLike, v: _ArrayLike) -> _Array:
+    def centroidal_momentum(self, q: _ArrayLike, v: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """h_G = [M ċ; k_G] (6,), the angular momentum about the centre of mass. Batchable."""
-    def centroidal_momentum_matrix(self, q: _ArrayLike) -> _Array:
+    def centroidal_momentum_matrix(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """A_G(q) (6, nv) with h_G = A_G q̇. Batchable."""
     def contact_dynamics(
         self, q: _ArrayLike, v: _ArrayLike, contacts: List[Any], task: Union[_Frame, _ArrayLike], jdot_v: Optional[_ArrayLike] = None

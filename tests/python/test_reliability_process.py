@@ -108,7 +108,7 @@ def test_one_controller_from_two_threads():
     """, timeout=60)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14: a Robot in a batch on another thread raises 'Already borrowed' / PanicException")
+
 def test_robot_shared_between_threads_during_a_batch():
     expect_ok("""
         robot = opspace.models.load("panda")
@@ -144,7 +144,7 @@ def test_robot_shared_between_threads_during_a_batch():
     """, timeout=300)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14: single IK holds the GIL for the whole solve")
+
 def test_single_ik_releases_the_gil():
     # another Python thread keeps running while one IK (many restarts to an unreachable target) solves
     expect_ok("""
@@ -157,10 +157,11 @@ def test_single_ik_releases_the_gil():
         th = threading.Thread(target=tick)
         th.start()
         time.sleep(0.05)
-        target = np.eye(4)
-        target[:3, 3] = [5.0, 0.0, 0.0]          # out of reach: every restart runs to its limit
+        # a reachable pose and tolerances no run meets (1e-300): every restart runs to its stall test
+        # (a target beyond the reach ends after one run: the solver proves it out of reach)
+        target = robot.frame_pose(robot.random_configuration(seed=3), "ee")
         t0 = time.monotonic()
-        r = robot.inverse_kinematics(target, "ee", restarts=600)
+        r = robot.inverse_kinematics(target, "ee", restarts=20000, time_budget=None, tol_position=1e-300, tol_rotation=1e-300)
         t1 = time.monotonic()
         stop.set()
         th.join()
@@ -203,7 +204,7 @@ def test_fork_after_a_batch():
     """, timeout=120)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14: Robot, Trajectory and Controller cannot be pickled (multiprocessing 'spawn' fails)")
+
 def test_multiprocessing_spawn_with_robots_and_controllers():
     expect_ok("""
         import multiprocessing, operator
@@ -224,14 +225,16 @@ def test_multiprocessing_spawn_with_robots_and_controllers():
 
 #: Long calls (each runs for many seconds if not interrupted), after `robot` and data set-up.
 LONG_CALLS = {
-    "batch": ("robot = opspace.models.load('panda'); Q = robot.random_configuration(seed=1, n=600_000)",
+    "batch": ("robot = opspace.models.load('panda'); Q = robot.random_configuration(seed=1, n=2_000_000)",
               "robot.manipulability(Q, 'ee')"),
     "simulation": ("robot = opspace.models.load('panda'); c = control.joint_pd(robot, robot.neutral(), 10.0, 2.0)",
                    "sim.simulate(robot, c, q0=robot.random_configuration(seed=3), duration=500.0)"),
-    "ik": ("robot = opspace.models.load('panda'); T = np.eye(4); T[:3, 3] = [5.0, 0.0, 0.0]",
-           "robot.inverse_kinematics(T, 'ee', restarts=2000)"),
-    "ik_batch": ("robot = opspace.models.load('panda'); T = np.tile(np.eye(4), (64, 1, 1)); T[:, 0, 3] = 5.0",
-                 "robot.inverse_kinematics(T, 'ee', restarts=30)"),
+    # reachable poses and tolerances no run meets (1e-300): every restart runs (a target beyond
+    # the reach would end after one run, proven out of reach)
+    "ik": ("robot = opspace.models.load('panda'); T = robot.frame_pose(robot.random_configuration(seed=3), 'ee')",
+           "robot.inverse_kinematics(T, 'ee', restarts=10**7, time_budget=None, tol_position=1e-300, tol_rotation=1e-300)"),
+    "ik_batch": ("robot = opspace.models.load('panda'); T = robot.frame_pose(robot.random_configuration(seed=3, n=64), 'ee')",
+                 "robot.inverse_kinematics(T, 'ee', restarts=10**6, time_budget=None, tol_position=1e-300, tol_rotation=1e-300)"),
 }
 
 #: How soon after SIGINT a long call raises KeyboardInterrupt (s). The issue asks for 0.1 s;
@@ -239,7 +242,7 @@ LONG_CALLS = {
 INTERRUPT_LATENCY = 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14: Ctrl-C is honoured only when a long call returns")
+
 @pytest.mark.parametrize("kind", sorted(LONG_CALLS))
 def test_ctrl_c_interrupts_long_calls(kind):
     setup, call = LONG_CALLS[kind]
@@ -296,7 +299,7 @@ def test_oversized_requests_raise_memory_error(kind):
     assert "Error" in out
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14: batch inputs are copied: an input numpy holds can abort the process")
+
 def test_large_batch_input_is_not_copied():
     # Q takes 45% of the address space the child may use; a copy of it does not fit beside it
     n = int(0.45 * MEMORY_LIMIT) // (7 * 8)

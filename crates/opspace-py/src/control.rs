@@ -13,7 +13,8 @@ use opspace::control::{ComputedTorque, Controller, ForceControl, FrameTask, Join
 use opspace::spatial::Vec3;
 use opspace::Model;
 use pyo3::prelude::*;
-use pyo3::types::PyList;
+use crate::pickle::{call_core, reduce_call, Call};
+use pyo3::types::{PyList, PyTuple};
 use std::sync::Mutex;
 
 // ---------------------------------------------------------------- controllers
@@ -25,11 +26,23 @@ pub struct PyController {
     pub(crate) inner: Mutex<Box<dyn Controller>>,
     kind: &'static str,
     pub(crate) nv: usize,
+    /// The constructor call (pickling rebuilds the controller from it, in its initial state).
+    call: Option<Call>,
 }
 
 impl PyController {
     pub(crate) fn new(c: Box<dyn Controller>, kind: &'static str, nv: usize) -> Self {
-        PyController { inner: Mutex::new(c), kind, nv }
+        PyController { inner: Mutex::new(c), kind, nv, call: None }
+    }
+    /// Remembers the constructor call `opspace._core.<function>(robot, *args)` (the robot as
+    /// it is now: a later change to it does not change this controller).
+    pub(crate) fn built_by<'py>(mut self, function: &'static str, robot: &Bound<'py, PyRobot>, args: Bound<'py, PyTuple>) -> PyResult<Self> {
+        let py = robot.py();
+        let mut items: Vec<Bound<'py, PyAny>> = vec![robot.get().snapshot(py)?.into_any().into_bound(py)];
+        items.extend(args.iter());
+        let all = PyTuple::new(py, items)?;
+        self.call = Some(Call::new(function, all));
+        Ok(self)
     }
 }
 
@@ -47,7 +60,7 @@ impl PyController {
             // wait for the lock without the GIL: a simulation on another thread holds it with the
             // GIL released, and needs the GIL back to return
             let r = py.detach(|| match self.inner.lock() {
-                Ok(mut c) => Some(c.torque(t, qs, vs, o)),
+                Ok(mut c) => Some(guarded(|| c.torque(t, qs, vs, o))),
                 Err(_) => None,
             });
             r.ok_or_else(|| invalid("controller: poisoned lock".into()))?.py()?;
@@ -79,6 +92,14 @@ impl PyController {
     }
     fn __repr__(&self) -> String {
         format!("<opspace.Controller {}>", self.kind)
+    }
+    /// Pickles the controller as its constructor call (unpickled in its initial state).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (&'static str, Py<PyTuple>))> {
+        reduce_call(&py.get_type::<PyController>(), self.call.as_ref(), "Controller")
+    }
+    #[classmethod]
+    fn _rebuild<'py>(cls: &Bound<'py, pyo3::types::PyType>, function: &str, args: &Bound<'py, PyTuple>) -> PyResult<Bound<'py, PyAny>> {
+        call_core(cls.py(), function, args)
     }
 }
 
@@ -179,7 +200,7 @@ fn force_control(m: usize, f: &Bound<'_, PyAny>) -> PyResult<ForceControl> {
 }
 
 pub(crate) fn robot_model(robot: &Bound<'_, PyRobot>) -> Model {
-    (*robot.borrow().model).clone()
+    (*robot.get().model()).clone()
 }
 
 /// Joint-space PD with gravity compensation on the estimate `robot`.
@@ -188,7 +209,7 @@ pub fn joint_pd(robot: &Bound<'_, PyRobot>, q_goal: &Bound<'_, PyAny>, kp: f64, 
     let m = robot_model(robot);
     let nv = m.nv;
     let c = JointPd::new(m, &dyn_vec_arg("q_goal", q_goal)?, kp, kv).py()?;
-    Ok(PyController::new(Box::new(c), "joint_pd", nv))
+    PyController::new(Box::new(c), "joint_pd", nv).built_by("joint_pd", robot, (q_goal, kp, kv).into_pyobject(robot.py())?)
 }
 
 /// Computed-torque tracking of a joint trajectory on the estimate `robot`.
@@ -197,7 +218,7 @@ pub fn computed_torque(robot: &Bound<'_, PyRobot>, trajectory: &Bound<'_, PyTraj
     let m = robot_model(robot);
     let nv = m.nv;
     let c = ComputedTorque::new(m, trajectory.get().kind.boxed(), kp, kv).py()?;
-    Ok(PyController::new(Box::new(c), "computed_torque", nv))
+    PyController::new(Box::new(c), "computed_torque", nv).built_by("computed_torque", robot, (trajectory, kp, kv).into_pyobject(robot.py())?)
 }
 
 /// Task-oriented Γ = JᵀF, F = −kp(x − x_g) − kv ẋ + p̂ (no decoupling), for an `opspace.control.Task`.
@@ -206,7 +227,7 @@ pub fn task_pd(robot: &Bound<'_, PyRobot>, task: &Bound<'_, PyAny>) -> PyResult<
     let m = robot_model(robot);
     let nv = m.nv;
     let t = frame_task(&m, task)?;
-    Ok(PyController::new(Box::new(TaskPd::new(m, t).py()?), "task_pd", nv))
+    PyController::new(Box::new(TaskPd::new(m, t).py()?), "task_pd", nv).built_by("task_pd", robot, (task,).into_pyobject(robot.py())?)
 }
 
 /// The operational-space controller: tasks (`opspace.control.Task`, decreasing
@@ -235,7 +256,7 @@ pub fn opspace_controller(
         let mt = first_m.ok_or_else(|| invalid("force: the controller needs a first task".into()))?;
         c = c.with_force_control(force_control(mt, f)?).py()?;
     }
-    Ok(PyController::new(Box::new(c), "opspace", nv))
+    PyController::new(Box::new(c), "opspace", nv).built_by("opspace_controller", robot, (tasks, posture, force).into_pyobject(robot.py())?)
 }
 
 /// Registers the classes and functions of `opspace.control`.

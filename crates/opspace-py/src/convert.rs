@@ -1,23 +1,17 @@
 //! Conversions between numpy and the core, errors to exceptions, and the
-//! batching machinery every binding uses.
-//!
-//! A binding describes its inputs (name, Python object, width) and its output
-//! shapes, and gives a closure `f(model, data, inputs, outputs)` that computes
-//! one item. [`run`] then calls it once (1-D inputs) or, for 2-D inputs of
-//! shape (N, width), N times in parallel on all cores with the GIL released,
-//! each thread with its own `Data`; outputs are stacked on a leading axis.
+//! inputs of the batch runner (`prepare`; the runner itself is `batch.rs`, re-exported
+//! here): a binding describes its inputs (name, Python object, width) and its output
+//! shapes, and gives a closure `f(model, data, inputs, outputs)` for one item.
 
-use numpy::ndarray::IxDyn;
-use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 
 /// Most array inputs one binding takes.
 pub const MAX_ARGS: usize = 8;
 use opspace::spatial::{Mat3, Vec3};
-use opspace::{Data, Model};
+use opspace::Model;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyString, PyType};
-use rayon::prelude::*;
 
 static ERRORS: PyOnceLock<Py<PyModule>> = PyOnceLock::new();
 static NUMPY: PyOnceLock<Py<PyModule>> = PyOnceLock::new();
@@ -124,6 +118,18 @@ pub fn as_f64_array<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<
         .map_err(|_| error_of_class("InvalidArgumentError", format!("{name}: expected an array of numbers")))
 }
 
+/// A float64 numpy array of `obj`, read in place when it already is one (aligned,
+/// native byte order, any strides: a batch reads its items where numpy holds them),
+/// else converted by [`as_f64_array`].
+pub fn as_f64_strided<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
+        if a.is_exact_instance_of::<numpy::PyUntypedArray>() && a.is_aligned() && a.dtype().is_native_byteorder().unwrap_or(false) {
+            return Ok(a.clone());
+        }
+    }
+    as_f64_array(name, obj)
+}
+
 /// One input of a binding: its name (for errors), the object, its width.
 pub struct Input<'a, 'py> {
     pub name: &'a str,
@@ -154,7 +160,7 @@ pub fn prepare<'py>(inputs: &[Input<'_, 'py>]) -> PyResult<Prepared<'py>> {
     let mut batch: Option<Option<usize>> = None;
     let mut arrays = Vec::with_capacity(inputs.len());
     for inp in inputs {
-        let a = as_f64_array(inp.name, inp.obj)?;
+        let a = as_f64_strided(inp.name, inp.obj)?;
         let shape = a.shape();
         let this = match shape.len() {
             1 if shape[0] == inp.width => None,
@@ -188,186 +194,7 @@ pub fn prepare<'py>(inputs: &[Input<'_, 'py>]) -> PyResult<Prepared<'py>> {
     Ok(Prepared { batch: batch.flatten(), arrays })
 }
 
-struct SendPtr(*mut f64);
-unsafe impl Send for SendPtr {}
-unsafe impl Sync for SendPtr {}
-
-pub fn guarded<T, F: FnOnce() -> opspace::Result<T>>(f: F) -> opspace::Result<T> {
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
-        Ok(r) => r,
-        Err(p) => {
-            let msg = p
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown".into());
-            Err(opspace::Error::invalid("internal error (please report)", msg))
-        }
-    }
-}
-
-/// Runs `f` on single or batched inputs; returns one numpy array per output shape.
-///
-/// `f(model, data, inputs, outputs)`: `inputs[k]` is the k-th input item,
-/// `outputs[k]` the k-th output item (row-major, of `out_shapes[k]`).
-pub fn run_multi<'py, F>(
-    py: Python<'py>,
-    model: &Model,
-    data: &mut Data,
-    prepared: &Prepared<'py>,
-    out_shapes: &[&[usize]],
-    f: F,
-) -> PyResult<Vec<Bound<'py, PyArrayDyn<f64>>>>
-where
-    F: Fn(&Model, &mut Data, &[&[f64]], &mut [&mut [f64]]) -> opspace::Result<()> + Sync,
-{
-    let sizes: Vec<usize> = out_shapes.iter().map(|s| s.iter().product()).collect();
-    match prepared.batch {
-        None => {
-            // Fresh outputs, filled with zeros (some algorithms write only non-zero entries).
-            let outs: Vec<Bound<'py, PyArrayDyn<f64>>> =
-                out_shapes.iter().map(|s| PyArrayDyn::<f64>::zeros(py, IxDyn(s), false)).collect();
-            // SAFETY: the arrays are C-contiguous; we hold the GIL and the outputs are fresh.
-            const EMPTY: &[f64] = &[];
-            let mut ins: [&[f64]; MAX_ARGS] = [EMPTY; MAX_ARGS];
-            for (k, (a, _)) in prepared.arrays.iter().enumerate() {
-                ins[k] = unsafe { a.as_slice().expect("contiguous") };
-            }
-            let mut outs_sl: Vec<&mut [f64]> = outs.iter().map(|a| unsafe { a.as_slice_mut().expect("contiguous") }).collect();
-            guarded(|| f(model, data, &ins[..prepared.arrays.len()], &mut outs_sl)).py()?;
-            Ok(outs)
-        }
-        Some(n) => {
-            let outs: Vec<Bound<'py, PyArrayDyn<f64>>> = out_shapes
-                .iter()
-                .map(|s| {
-                    let mut d = vec![n];
-                    d.extend_from_slice(s);
-                    PyArrayDyn::<f64>::zeros(py, IxDyn(&d), false)
-                })
-                .collect();
-            let inputs: Vec<(Vec<f64>, usize)> = prepared
-                .arrays
-                .iter()
-                .map(|(a, w)| (unsafe { a.as_slice().expect("contiguous") }.to_vec(), *w))
-                .collect();
-            let ptrs: Vec<SendPtr> = outs.iter().map(|a| SendPtr(unsafe { a.as_slice_mut().expect("contiguous") }.as_mut_ptr())).collect();
-            let nin = inputs.len();
-            let nout = ptrs.len();
-            assert!(nout <= MAX_ARGS, "at most {MAX_ARGS} outputs");
-            batch_map(py, model, n, || (), |d, _, k| {
-                const EMPTY: &[f64] = &[];
-                let mut ins: [&[f64]; MAX_ARGS] = [EMPTY; MAX_ARGS];
-                for (slot, (v, w)) in ins.iter_mut().zip(&inputs) {
-                    *slot = &v[k * w..(k + 1) * w];
-                }
-                let mut outs_sl: [&mut [f64]; MAX_ARGS] = Default::default();
-                for ((slot, p), &s) in outs_sl.iter_mut().zip(&ptrs).zip(&sizes) {
-                    // SAFETY: item k writes only its own disjoint slice of each output.
-                    *slot = unsafe { std::slice::from_raw_parts_mut(p.0.add(k * s), s) };
-                }
-                f(model, d, &ins[..nin], &mut outs_sl[..nout])
-            })?;
-            Ok(outs)
-        }
-    }
-}
-
-/// The thread pool of the batches, one per process. rayon's global pool does not
-/// survive `fork` (the child has none of its threads and would wait for them
-/// forever): a child makes its own pool on first use, and the parent's is leaked
-/// there (its threads exist only in the parent).
-pub fn pool() -> std::sync::Arc<rayon::ThreadPool> {
-    use std::sync::{Arc, Mutex};
-    static POOL: Mutex<Option<(u32, Arc<rayon::ThreadPool>)>> = Mutex::new(None);
-    let pid = std::process::id();
-    let mut slot = POOL.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some((p, pool)) = slot.as_ref() {
-        if *p == pid {
-            return pool.clone();
-        }
-    }
-    if let Some(stale) = slot.take() {
-        std::mem::forget(stale);
-    }
-    let pool = Arc::new(rayon::ThreadPoolBuilder::new().build().expect("a thread pool"));
-    *slot = Some((pid, pool.clone()));
-    pool
-}
-
-/// The one batch loop of the bindings: `f(data, extra, k)` for the items
-/// k = 0..n in parallel with the GIL released, a few chunks per thread and one
-/// workspace (a `Data` and `new_extra()`) per chunk (a workspace per item would
-/// cost more than the item for large models). Panics become errors; the first
-/// error is raised naming its batch item. Returns the items' results in order.
-pub fn batch_map<X, T, F>(py: Python<'_>, model: &Model, n: usize, new_extra: impl Fn() -> X + Sync, f: F) -> PyResult<Vec<T>>
-where
-    F: Fn(&mut Data, &mut X, usize) -> opspace::Result<T> + Sync,
-    T: Send,
-{
-    let pool = pool();
-    let chunk = n.div_ceil(4 * pool.current_num_threads()).max(1);
-    let result = py.detach(|| {
-        pool.install(|| (0..n.div_ceil(chunk))
-            .into_par_iter()
-            .map(|c| {
-                let (mut d, mut x) = (Data::new(model), new_extra());
-                (c * chunk..((c + 1) * chunk).min(n)).map(|k| guarded(|| f(&mut d, &mut x, k)).map_err(|e| (k, e))).collect::<Result<Vec<T>, _>>()
-            })
-            .collect::<Result<Vec<Vec<T>>, (usize, opspace::Error)>>())
-    });
-    match result {
-        Ok(chunks) => Ok(chunks.into_iter().flatten().collect()),
-        Err((k, e)) => Err(to_pyerr(&e, Some(format!("batch item {k}")))),
-    }
-}
-
-/// [`batch_map`] for a batch of `n` (`batch` Some(n)), or for a single item on
-/// the caller's `data` (GIL held, errors without an item prefix).
-pub fn map_items<X, T, F>(py: Python<'_>, model: &Model, data: &mut Data, batch: Option<usize>, new_extra: impl Fn() -> X + Sync, f: F) -> PyResult<Vec<T>>
-where
-    F: Fn(&mut Data, &mut X, usize) -> opspace::Result<T> + Sync,
-    T: Send,
-{
-    match batch {
-        None => Ok(vec![guarded(|| f(data, &mut new_extra(), 0)).py()?]),
-        Some(n) => batch_map(py, model, n, new_extra, f),
-    }
-}
-
-/// [`run_multi`] with one output.
-pub fn run<'py, F>(
-    py: Python<'py>,
-    model: &Model,
-    data: &mut Data,
-    prepared: &Prepared<'py>,
-    out_shape: &[usize],
-    f: F,
-) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
-where
-    F: Fn(&Model, &mut Data, &[&[f64]], &mut [f64]) -> opspace::Result<()> + Sync,
-{
-    let mut v = run_multi(py, model, data, prepared, &[out_shape], |m, d, i, o| f(m, d, i, &mut *o[0]))?;
-    Ok(v.pop().expect("one output"))
-}
-
-/// [`run`] for a scalar result: a float for single inputs, an (N,) array for batches.
-pub fn run_scalar<'py, F>(py: Python<'py>, model: &Model, data: &mut Data, prepared: &Prepared<'py>, f: F) -> PyResult<Bound<'py, PyAny>>
-where
-    F: Fn(&Model, &mut Data, &[&[f64]]) -> opspace::Result<f64> + Sync,
-{
-    let batch = prepared.batch.is_some();
-    let a = run(py, model, data, prepared, &[], |m, d, i, o| {
-        o[0] = f(m, d, i)?;
-        Ok(())
-    })?;
-    if batch {
-        Ok(a.into_any())
-    } else {
-        let x: f64 = unsafe { a.as_slice()? }[0];
-        Ok(x.into_pyobject(py)?.into_any())
-    }
-}
+pub use crate::batch::{batch_map, guarded, interruptible, map_items, run, run_multi, run_scalar};
 
 /// Remembers the last frame name looked up (holding a reference to the str
 /// object, so identity is a safe key): repeated calls with the same name skip

@@ -179,7 +179,7 @@ impl PyRobot {
     ))]
     #[allow(clippy::too_many_arguments)]
     fn inverse_kinematics<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         target: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
@@ -207,8 +207,9 @@ impl PyRobot {
         joint_limit_gain: f64,
         respect_limits: bool,
     ) -> PyResult<PyIkResult> {
-        let fid = self.frame(frame)?;
-        let nq = self.model.nq;
+        let r = self.snap();
+        let fid = r.frame(frame)?;
+        let nq = r.model.nq;
         let (batch, targets) = targets_arg(target)?;
         let n = targets.len();
         // the damping of 'damped' and 'weighted'
@@ -258,7 +259,7 @@ impl PyRobot {
         };
         // starts: (nq,) for all, or (N, nq)
         let starts: Vec<f64> = match q0 {
-            None => middle_configuration(&self.model),
+            None => middle_configuration(&r.model),
             Some(obj) => {
                 let a = as_f64_array("q0", obj)?;
                 let s = unsafe { a.as_slice()? };
@@ -276,17 +277,25 @@ impl PyRobot {
         };
         let mut qs = vec![0.0; n * nq];
         let mut rs = vec![IkReport::empty(); n];
-        let model = &self.model;
+        let model = &r.model;
+        // the solve runs without the GIL; Ctrl-C stops it between restarts (`interruptible`)
+        let mut opts = opts;
         if batch.is_none() {
             let mut ws = IkWorkspace::new(model);
-            rs[0] = guarded(|| solve_into(model, &mut self.data, &mut ws, fid, &targets[0], &starts, &opts, &mut qs)).py()?;
+            rs[0] = r.with_data(|d| {
+                interruptible(py, |cancel| {
+                    opts.cancel = cancel.clone();
+                    solve_into(model, d, &mut ws, fid, &targets[0], &starts, &opts, &mut qs)
+                })
+            })?;
         } else {
             let mut b = IkBatch::for_threads(model);
-            let res = py.detach(|| guarded(|| Ok(b.solve_into(model, fid, &targets, &starts, &opts, &mut qs, &mut rs))));
-            match res {
-                Ok(Ok(())) => {}
-                Ok(Err((k, e))) => return Err(to_pyerr(&e, Some(format!("batch item {k}")))),
-                Err(e) => return Err(to_pyerr(&e, None)),
+            let res = interruptible(py, |cancel| {
+                opts.cancel = cancel.clone();
+                Ok(b.solve_into(model, fid, &targets, &starts, &opts, &mut qs, &mut rs))
+            })?;
+            if let Err((k, e)) = res {
+                return Err(to_pyerr(&e, Some(format!("batch item {k}"))));
             }
         }
         let any = |v: Bound<'py, PyAny>| v.unbind();

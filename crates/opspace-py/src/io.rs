@@ -7,11 +7,21 @@ use opspace::io::urdf::{self, UrdfOptions};
 use opspace::model::{FrameSpec, Geometry, JointKind, JointSpec, LinkSpec, ModelBuilder, Visual};
 use opspace::spatial::{Inertia, Mat3, Transform, Vec3};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyType};
+use pyo3::types::{PyDict, PyList, PyTuple, PyType};
 use std::path::PathBuf;
 
 fn urdf_options(floating_base: bool, package_dirs: Option<Vec<PathBuf>>, balance_inertia: bool) -> UrdfOptions {
     UrdfOptions { floating_base, package_dirs: package_dirs.unwrap_or_default(), base_dir: None, balance_inertia }
+}
+
+/// The keyword arguments of `from_urdf_string` that rebuild a URDF robot (pickling).
+fn urdf_kwargs<'py>(py: Python<'py>, floating_base: bool, package_dirs: Option<Vec<PathBuf>>, base_dir: Option<PathBuf>, balance_inertia: bool) -> PyResult<Bound<'py, PyDict>> {
+    let k = PyDict::new(py);
+    k.set_item("floating_base", floating_base)?;
+    k.set_item("package_dirs", package_dirs)?;
+    k.set_item("base_dir", base_dir)?;
+    k.set_item("balance_inertia", balance_inertia)?;
+    Ok(k)
 }
 
 fn num(d: &Bound<'_, PyDict>, key: &str, default: f64) -> PyResult<f64> {
@@ -174,7 +184,7 @@ impl PyRobot {
     #[classmethod]
     fn _from_description<'py>(cls: &Bound<'py, PyType>, description: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyAny>> {
         let m = builder_of(description)?.build().py()?;
-        PyRobot::instantiate(cls, m)
+        PyRobot::instantiate_from(cls, m, "_from_description", PyTuple::new(cls.py(), [description.copy()?])?, None)
     }
 
     /// Loads a URDF file. `package_dirs`: folders searched for `package://`
@@ -189,8 +199,12 @@ impl PyRobot {
         package_dirs: Option<Vec<PathBuf>>,
         balance_inertia: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let m = urdf::load_urdf_file(&path, &urdf_options(floating_base, package_dirs, balance_inertia)).py()?;
-        PyRobot::instantiate(cls, m)
+        let m = urdf::load_urdf_file(&path, &urdf_options(floating_base, package_dirs.clone(), balance_inertia)).py()?;
+        // pickled as the document (the file may be gone or changed where it is unpickled)
+        let xml = std::fs::read_to_string(&path).map_err(|e| error_of_class("FileError", format!("{}: {e}", path.display())))?;
+        let dir = std::fs::canonicalize(&path).unwrap_or(path.clone()).parent().map(PathBuf::from);
+        let kwargs = urdf_kwargs(cls.py(), floating_base, package_dirs, dir, balance_inertia)?;
+        PyRobot::instantiate_from(cls, m, "from_urdf_string", PyTuple::new(cls.py(), [xml])?, Some(kwargs))
     }
 
     /// Loads a URDF document from a string; `base_dir` resolves relative mesh names.
@@ -204,10 +218,11 @@ impl PyRobot {
         base_dir: Option<PathBuf>,
         balance_inertia: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let mut o = urdf_options(floating_base, package_dirs, balance_inertia);
-        o.base_dir = base_dir;
+        let mut o = urdf_options(floating_base, package_dirs.clone(), balance_inertia);
+        o.base_dir = base_dir.clone();
         let m = urdf::load_urdf_str(xml, &o).py()?;
-        PyRobot::instantiate(cls, m)
+        let kwargs = urdf_kwargs(cls.py(), floating_base, package_dirs, base_dir, balance_inertia)?;
+        PyRobot::instantiate_from(cls, m, "from_urdf_string", PyTuple::new(cls.py(), [xml])?, Some(kwargs))
     }
 
     /// Builds a robot from a DH table. Each row is a dict with keys `type`
@@ -238,9 +253,11 @@ impl PyRobot {
                 ))
             }
         };
-        let mut table = Vec::new();
+        let (mut table, kept) = (Vec::new(), PyList::empty(cls.py()));
         for (i, r) in rows.try_iter()?.enumerate() {
-            table.push(dh_row(&r?, i + 1)?);
+            let r = r?;
+            table.push(dh_row(&r, i + 1)?);
+            kept.append(r)?;
         }
         let mut o = DhOptions::default();
         if let Some(b) = base {
@@ -253,6 +270,7 @@ impl PyRobot {
             o.gravity = Vec3::from(g);
         }
         let m = dh::from_dh(name, &table, conv, &o).py()?;
-        PyRobot::instantiate(cls, m)
+        let args = (kept, convention, name, base, tool, gravity).into_pyobject(cls.py())?;
+        PyRobot::instantiate_from(cls, m, "from_dh", args, None)
     }
 }

@@ -19,24 +19,27 @@ impl PyRobot {
     /// expression and the point, runs FK with velocity for each item, then `f`.
     #[allow(clippy::too_many_arguments)]
     fn with_frame_motion<'py, F>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         expressed: &str,
         point: Option<&Bound<'py, PyAny>>,
-        out_shape: &[usize],
+        out_shape: impl Fn(usize) -> Vec<usize>,
+        out: Option<&Bound<'py, PyAny>>,
         f: F,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
     where
         F: Fn(&Model, &Data, usize, &Vec3, Expressed, &mut [f64]) -> opspace::Result<()> + Sync,
     {
-        let fr = self.frame(frame)?;
+        let r = self.snap();
+        let out_shape = out_shape(r.model.nv);
+        let fr = r.frame(frame)?;
         let e = expressed_arg(expressed)?;
         let pt = point_arg(point)?;
-        let p = prepare(&[input("q", q, self.model.nq), input("v", v, self.model.nv)])?;
-        run(py, &self.model, &mut self.data, &p, out_shape, |m, d, i, o| {
+        let p = prepare(&[input("q", q, r.model.nq), input("v", v, r.model.nv)])?;
+        run(py, &r, &p, &out_shape, out, |m, d, i, o| {
             kinematics::forward_kinematics_with_velocity(m, d, i[0], i[1])?;
             f(m, d, fr, &pt, e, o)
         })
@@ -46,10 +49,12 @@ impl PyRobot {
 #[pymethods]
 impl PyRobot {
     /// World pose (4x4 homogeneous matrix) of `frame` (name or index) at q. Batchable.
-    fn frame_pose<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>, frame: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let f = self.frame(frame)?;
-        let p = prepare(&[input("q", q, self.model.nq)])?;
-        run(py, &self.model, &mut self.data, &p, &[4, 4], |m, d, i, o| {
+    #[pyo3(signature = (q, frame, *, out=None))]
+    fn frame_pose<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, frame: &Bound<'py, PyAny>, out: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let r = self.snap();
+        let f = r.frame(frame)?;
+        let p = prepare(&[input("q", q, r.model.nq)])?;
+        run(py, &r, &p, &[4, 4], out, |m, d, i, o| {
             // only the frame's chain: the pose reads nothing else
             kinematics::forward_kinematics_support(m, d, i[0], f)?;
             transform_to_slice(&kinematics::frame_pose(m, d, f)?, o);
@@ -58,10 +63,12 @@ impl PyRobot {
     }
 
     /// World poses of every frame, (nframes, 4, 4), in `frame_names` order. Batchable.
-    fn frame_poses<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let nf = self.model.frames.len();
-        let p = prepare(&[input("q", q, self.model.nq)])?;
-        run(py, &self.model, &mut self.data, &p, &[nf, 4, 4], |m, d, i, o| {
+    #[pyo3(signature = (q, *, out=None))]
+    fn frame_poses<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, out: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let r = self.snap();
+        let nf = r.model.frames.len();
+        let p = prepare(&[input("q", q, r.model.nq)])?;
+        run(py, &r, &p, &[nf, 4, 4], out, |m, d, i, o| {
             kinematics::forward_kinematics(m, d, i[0])?;
             kinematics::update_frames(m, d);
             for (k, x) in d.o_m_f.iter().enumerate() {
@@ -79,24 +86,24 @@ impl PyRobot {
     /// frame's origin and its angular velocity, in world axes) and "local" is
     /// LOCAL (the same in the frame's own axes); Pinocchio's WORLD (the spatial
     /// velocity at the world origin) is not offered.
-    #[pyo3(signature = (q, frame, expressed="world", point=None))]
+    #[pyo3(signature = (q, frame, expressed="world", point=None, *, out=None))]
     fn jacobian<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         expressed: &str,
-        point: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let f = self.frame(frame)?;
+        point: Option<&Bound<'py, PyAny>>, out: Option<&Bound<'py, PyAny>>,) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let r = self.snap();
+        let f = r.frame(frame)?;
         let e = expressed_arg(expressed)?;
         let pt = point_arg(point)?;
-        let nv = self.model.nv;
-        let p = prepare(&[input("q", q, self.model.nq)])?;
-        run(py, &self.model, &mut self.data, &p, &[6, nv], |m, d, i, o| {
+        let nv = r.model.nv;
+        let p = prepare(&[input("q", q, r.model.nq)])?;
+        run(py, &r, &p, &[6, nv], out, |m, d, i, o| {
             // only the frame's chain: the Jacobian reads nothing else
             kinematics::forward_kinematics_support(m, d, i[0], f)?;
-            kinematics::frame_jacobian(m, d, f, &pt, e, &mut row_major_view(o, 6, nv))
+            kinematics::frame_jacobian(m, d, f, &pt, e, &mut row_major_view(o, 6, m.nv))
         })
     }
 }
@@ -110,18 +117,19 @@ macro_rules! frame_motion_method {
         #[pymethods]
         impl PyRobot {
             $(#[$doc])*
-            #[pyo3(signature = (q, v, frame, expressed="world", point=None))]
+            #[pyo3(signature = (q, v, frame, expressed="world", point=None, *, out=None))]
+            #[allow(clippy::too_many_arguments)]
             fn $name<'py>(
-                &mut self,
+                &self,
                 py: Python<'py>,
                 q: &Bound<'py, PyAny>,
                 v: &Bound<'py, PyAny>,
                 frame: &Bound<'py, PyAny>,
                 expressed: &str,
                 point: Option<&Bound<'py, PyAny>>,
+                out: Option<&Bound<'py, PyAny>>,
             ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-                let $nv = self.model.nv;
-                self.with_frame_motion(py, q, v, frame, expressed, point, &$shape, $body)
+                self.with_frame_motion(py, q, v, frame, expressed, point, |$nv| $shape.to_vec(), out, $body)
             }
         }
     };
@@ -142,7 +150,7 @@ frame_motion_method!(
     /// J̇ (6, nv), the time derivative of the Jacobian matrix in the chosen expression. Batchable.
     jacobian_dot,
     |nv| [6, nv],
-    |m, d, f, pt, e, o| kinematics::frame_jacobian_dot(m, d, f, pt, e, &mut row_major_view(o, 6, nv))
+    |m, d, f, pt, e, o| kinematics::frame_jacobian_dot(m, d, f, pt, e, &mut row_major_view(o, 6, m.nv))
 );
 
 frame_motion_method!(

@@ -7,6 +7,7 @@
 //! `linalg`, `representations`, `trajectory`, `control`, `sim`; `defaults` (the
 //! one place of the default options); `convert` (numpy, errors, the one batch runner).
 
+pub mod batch;
 pub mod control;
 pub mod convert;
 pub mod defaults;
@@ -15,6 +16,7 @@ pub mod ik;
 pub mod io;
 pub mod kinematics;
 pub mod linalg;
+pub mod pickle;
 pub mod representations;
 pub mod robot;
 pub mod sim;

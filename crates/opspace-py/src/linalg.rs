@@ -6,9 +6,9 @@
 #![allow(non_snake_case)]
 
 use crate::convert::*;
+use crate::batch::InView;
 use crate::robot::PyRobot;
 use nalgebra::{DMatrix, DVector};
-use numpy::PyArrayMethods;
 use opspace::kinematics::{self, Expressed};
 use opspace::linalg::inverse::{self as inv, Damping, WeightSide};
 use opspace::linalg::singularity::{self as sing, RowKind, SingularityReport};
@@ -297,7 +297,7 @@ struct BasicTask {
 }
 
 impl BasicTask {
-    fn parse(robot: &mut PyRobot, frame: &Bound<'_, PyAny>, task: &str, point: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn parse(robot: &crate::robot::Snap<'_>, frame: &Bound<'_, PyAny>, task: &str, point: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let (r0, nr, kinds) = task_rows(task)?;
         Ok(BasicTask { frame: robot.frame(frame)?, r0, nr, kinds, point: crate::robot::point_arg(point)? })
     }
@@ -328,19 +328,19 @@ fn basic_rows(m: &Model, d: &Data, frame: usize, point: &Vec3, r0: usize, nr: us
 impl PyRobot {
     /// Singular values (decreasing) of the basic Jacobian of `frame`: `task` 'pose'
     /// (6 rows), 'position' or 'orientation' (3 rows). Batchable.
-    #[pyo3(signature = (q, frame, task="pose", point=None))]
+    #[pyo3(signature = (q, frame, task="pose", point=None, *, out=None))]
     fn singular_values<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         task: &str,
-        point: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
-        let BasicTask { frame: f, r0, nr, kinds: _, point: pt } = BasicTask::parse(self, frame, task, point)?;
-        let k = nr.min(self.model.nv);
-        let p = prepare(&[input("q", q, self.model.nq)])?;
-        run(py, &self.model, &mut self.data, &p, &[k], |m, d, i, o| {
+        point: Option<&Bound<'py, PyAny>>, out: Option<&Bound<'py, PyAny>>,) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
+        let r = self.snap();
+        let BasicTask { frame: f, r0, nr, kinds: _, point: pt } = BasicTask::parse(&r, frame, task, point)?;
+        let k = nr.min(r.model.nv);
+        let p = prepare(&[input("q", q, r.model.nq)])?;
+        run(py, &r, &p, &[k], out, |m, d, i, o| {
             kinematics::forward_kinematics(m, d, i[0])?;
             let j = basic_rows(m, d, f, &pt, r0, nr)?;
             let mut ws = inv::InverseWorkspace::new(nr, m.nv);
@@ -350,18 +350,18 @@ impl PyRobot {
 
     /// Yoshikawa's manipulability √det(JJᵀ) of the basic Jacobian of `frame`
     /// (`task` as in `singular_values`). A float, or an (N,) array for a batch.
-    #[pyo3(signature = (q, frame, task="pose", point=None))]
+    #[pyo3(signature = (q, frame, task="pose", point=None, *, out=None))]
     fn manipulability<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         task: &str,
-        point: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let BasicTask { frame: f, r0, nr, kinds: _, point: pt } = BasicTask::parse(self, frame, task, point)?;
-        let p = prepare(&[input("q", q, self.model.nq)])?;
-        run_scalar(py, &self.model, &mut self.data, &p, |m, d, i| {
+        point: Option<&Bound<'py, PyAny>>, out: Option<&Bound<'py, PyAny>>,) -> PyResult<Bound<'py, PyAny>> {
+        let r = self.snap();
+        let BasicTask { frame: f, r0, nr, kinds: _, point: pt } = BasicTask::parse(&r, frame, task, point)?;
+        let p = prepare(&[input("q", q, r.model.nq)])?;
+        run_scalar(py, &r, &p, out, |m, d, i| {
             kinematics::forward_kinematics(m, d, i[0])?;
             let j = basic_rows(m, d, f, &pt, r0, nr)?;
             sing::manipulability(&j)
@@ -375,7 +375,7 @@ impl PyRobot {
     /// (default max(m, n)·ε·σ_max). A dict, or a list of dicts for a batch.
     #[pyo3(signature = (q, frame, task="pose", tol=None, point=None))]
     fn singularity_analysis<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
@@ -383,14 +383,14 @@ impl PyRobot {
         tol: Option<f64>,
         point: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let BasicTask { frame: f, r0, nr, kinds, point: pt } = BasicTask::parse(self, frame, task, point)?;
-        let p = prepare(&[input("q", q, self.model.nq)])?;
-        let (a, _) = &p.arrays[0];
-        let qs: Vec<f64> = unsafe { a.as_slice()? }.to_vec();
-        let nq = self.model.nq;
-        let model = self.model.clone();
-        let reports = map_items(py, &model, &mut self.data, p.batch, || (), |d, _, k| {
-            kinematics::forward_kinematics(&model, d, &qs[k * nq..(k + 1) * nq])?;
+        let r = self.snap();
+        let BasicTask { frame: f, r0, nr, kinds, point: pt } = BasicTask::parse(&r, frame, task, point)?;
+        let p = prepare(&[input("q", q, r.model.nq)])?;
+        let qs = InView::of(&p, 0);
+        let model = r.model.clone();
+        let reports = map_items(py, &r, p.batch, Vec::new, |d, buf, k| {
+            // SAFETY: `p` holds the input until the call returns
+            kinematics::forward_kinematics(&model, d, unsafe { qs.item(k, buf) })?;
             let j = basic_rows(&model, d, f, &pt, r0, nr)?;
             sing::analyze(&j, &kinds, tol)
         })?;

@@ -165,16 +165,18 @@ pub fn simulate(
             return Err(error_of_class("ShapeError", format!("controller: built for nv = {}, the robot has nv = {}", c.nv, model.nv)));
         }
         // the built-in controllers and the simulator are plain Rust: release the GIL, and take and
-        // release the controller's lock without it (another thread may wait for the lock holding the GIL)
+        // release the controller's lock without it (another thread may wait for the lock holding the
+        // GIL); Ctrl-C stops the run between steps (`interruptible`)
         let s = &mut sim;
         let inner = &c.inner;
-        py.detach(move || {
+        interruptible(py, move |cancel| {
+            s.cancel = cancel.clone();
             let mut guard = inner.lock().map_err(|_| opspace::Error::invalid("controller", "poisoned lock"))?;
-            s.run(&mut **guard, duration)
-        })
+            Ok(s.run(&mut **guard, duration))
+        })?
     } else if controller.is_callable() {
         let mut cb = Callback { f: controller.clone().unbind(), error: None };
-        let r = sim.run(&mut cb, duration);
+        let r = guarded(|| sim.run(&mut cb, duration));
         if let (Err(_), Some(e)) = (&r, cb.error.take()) {
             return Err(e);
         }

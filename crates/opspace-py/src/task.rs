@@ -35,7 +35,7 @@ struct TaskArgs {
 }
 
 impl TaskArgs {
-    fn parse(robot: &mut PyRobot, frame: &Bound<'_, PyAny>, position: &str, rotation: Option<&str>, point: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn parse(robot: &crate::robot::Snap<'_>, frame: &Bound<'_, PyAny>, position: &str, rotation: Option<&str>, point: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         Ok(TaskArgs { frame: robot.frame(frame)?, rep: task_rep(position, rotation)?, point: crate::robot::point_arg(point)? })
     }
 }
@@ -80,21 +80,24 @@ macro_rules! task_rep_method {
         #[pymethods]
         impl PyRobot {
             $(#[$doc])*
-            #[pyo3(signature = (q, frame, position="cartesian", rotation=Some("quaternion"), point=None), text_signature = "($self, q, frame, position=\"cartesian\", rotation=\"quaternion\", point=None)")]
+            #[pyo3(signature = (q, frame, position="cartesian", rotation=Some("quaternion"), point=None, *, out=None), text_signature = "($self, q, frame, position=\"cartesian\", rotation=\"quaternion\", point=None, *, out=None)")]
+            #[allow(clippy::too_many_arguments)]
             fn $name<'py>(
-                &mut self,
+                &self,
                 py: Python<'py>,
                 q: &Bound<'py, PyAny>,
                 frame: &Bound<'py, PyAny>,
                 position: &str,
                 rotation: Option<&str>,
                 point: Option<&Bound<'py, PyAny>>,
+                out: Option<&Bound<'py, PyAny>>,
             ) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
-                let TaskArgs { frame: f, rep, point: pt } = TaskArgs::parse(self, frame, position, rotation, point)?;
-                let ($dim, $nv) = (rep.dim(), self.model.nv);
-                let p = prepare(&[input("q", q, self.model.nq)])?;
+                let r = self.snap();
+                let TaskArgs { frame: f, rep, point: pt } = TaskArgs::parse(&r, frame, position, rotation, point)?;
+                let ($dim, $nv) = (rep.dim(), r.model.nv);
+                let p = prepare(&[input("q", q, r.model.nq)])?;
                 let body = $body;
-                run(py, &self.model, &mut self.data, &p, &$shape, |m, d, i, o| {
+                run(py, &r, &p, &$shape, out, |m, d, i, o| {
                     kinematics::forward_kinematics(m, d, i[0])?;
                     body(m, d, f, &pt, &rep, o)
                 })
@@ -142,7 +145,7 @@ impl PyRobot {
     #[pyo3(signature = (q, v, task, jdot_v=None, regularization=None, threshold=defaults::REGULARIZATION_THRESHOLD, k=defaults::REGULARIZATION_K))]
     #[allow(clippy::too_many_arguments)]
     fn opspace_dynamics<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
@@ -152,10 +155,11 @@ impl PyRobot {
         threshold: f64,
         k: f64,
     ) -> PyResult<PyOpspaceDynamics> {
+        let r = self.snap();
         let reg = self::regularization(regularization, threshold, k)?;
-        let (nq, nv) = (self.model.nq, self.model.nv);
+        let (nq, nv) = (r.model.nq, r.model.nv);
         let is_frame = task.is_instance_of::<pyo3::types::PyString>() || task.is_instance_of::<pyo3::types::PyInt>();
-        let frame = if is_frame { Some(self.frame(task)?) } else { None };
+        let frame = if is_frame { Some(r.frame(task)?) } else { None };
         if frame.is_some() && jdot_v.is_some() {
             return Err(invalid("jdot_v: only with a Jacobian task (a frame task computes its own J̇q̇)".into()));
         }
@@ -202,7 +206,7 @@ impl PyRobot {
         }
         let p = prepare(&inputs)?;
         let shapes: [&[usize]; 6] = [&[m, m], &[m], &[m], &[nv, m], &[nv, nv], &[]];
-        let outs = run_multi(py, &self.model, &mut self.data, &p, &shapes, |model, data, ins, outs| {
+        let outs = run_multi(py, &r, &p, &shapes, None, |model, data, ins, outs| {
             let st = match frame {
                 Some(f) => osd::model_task_dynamics(model, data, ins[0], ins[1], TaskSpec::Frame(f), reg)?,
                 None => {

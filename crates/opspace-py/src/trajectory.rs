@@ -5,7 +5,9 @@ use crate::convert::*;
 use numpy::{PyArray1, PyArray2};
 use opspace::control::trajectory::{AxisSinusoid, Constant, ConstantOrientation, OrientationTrajectory, Quintic, Sinusoid, Slerp, Trajectory};
 use opspace::spatial::Mat3;
+use crate::pickle::{call_core, Call};
 use pyo3::prelude::*;
+use pyo3::types::{PyTuple, PyType};
 
 #[derive(Clone)]
 pub(crate) enum TrajKind {
@@ -36,6 +38,8 @@ impl TrajKind {
 #[pyclass(name = "Trajectory", module = "opspace._core", frozen)]
 pub struct PyTrajectory {
     pub(crate) kind: TrajKind,
+    /// The constructor call, for pickling.
+    call: Call,
 }
 
 #[pymethods]
@@ -62,6 +66,14 @@ impl PyTrajectory {
         };
         format!("<opspace.Trajectory {k} dim={}>", self.dim())
     }
+    /// Pickles the trajectory as its constructor call.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (&'static str, Py<PyTuple>))> {
+        self.call.reduce(&py.get_type::<PyTrajectory>())
+    }
+    #[classmethod]
+    fn _rebuild<'py>(cls: &Bound<'py, PyType>, function: &str, args: &Bound<'py, PyTuple>) -> PyResult<Bound<'py, PyAny>> {
+        call_core(cls.py(), function, args)
+    }
 }
 
 /// Minimum-jerk point-to-point trajectory from x0 to x1 over [t0, t0 + duration].
@@ -69,7 +81,9 @@ impl PyTrajectory {
 #[pyo3(signature = (x0, x1, duration, t0=0.0))]
 pub fn min_jerk(x0: &Bound<'_, PyAny>, x1: &Bound<'_, PyAny>, duration: f64, t0: f64) -> PyResult<PyTrajectory> {
     let (a, b) = (dyn_vec_arg("x0", x0)?, dyn_vec_arg("x1", x1)?);
-    Ok(PyTrajectory { kind: TrajKind::Quintic(Quintic::min_jerk(&a, &b, t0, duration).py()?) })
+    // the values, not the caller's arrays (which may change after)
+    let call = Call::new("min_jerk", (a.clone(), b.clone(), duration, t0).into_pyobject(x0.py())?);
+    Ok(PyTrajectory { kind: TrajKind::Quintic(Quintic::min_jerk(&a, &b, t0, duration).py()?), call })
 }
 
 /// Quintic with boundary positions, velocities and accelerations.
@@ -88,7 +102,8 @@ pub fn quintic(
 ) -> PyResult<PyTrajectory> {
     let v = |n: &str, o| dyn_vec_arg(n, o);
     let q = Quintic::new(&v("x0", x0)?, &v("v0", v0)?, &v("a0", a0)?, &v("x1", x1)?, &v("v1", v1)?, &v("a1", a1)?, t0, duration).py()?;
-    Ok(PyTrajectory { kind: TrajKind::Quintic(q) })
+    let call = Call::new("quintic", (x0, v0, a0, x1, v1, a1, duration, t0).into_pyobject(x0.py())?);
+    Ok(PyTrajectory { kind: TrajKind::Quintic(q), call })
 }
 
 /// x_d = center + amplitude · sin(ω t + phase), `phase` one number or one per coordinate.
@@ -99,6 +114,7 @@ pub fn sinusoid(center: &Bound<'_, PyAny>, amplitude: &Bound<'_, PyAny>, omega: 
     if c.len() != a.len() {
         return Err(error_of_class("ShapeError", format!("amplitude: expected shape ({},), got ({},)", c.len(), a.len())));
     }
+    let phase_arg = phase;
     let (phase, phases) = match phase {
         None => (0.0, vec![]),
         Some(p) => match p.extract::<f64>() {
@@ -114,26 +130,31 @@ pub fn sinusoid(center: &Bound<'_, PyAny>, amplitude: &Bound<'_, PyAny>, omega: 
         },
     };
     opspace::error::check_finite("omega", &[omega, phase]).py()?;
-    Ok(PyTrajectory { kind: TrajKind::Sinusoid(Sinusoid { center: c, amplitude: a, omega, phase, phases }) })
+    let call = Call::new("sinusoid", (center, amplitude, omega, phase_arg).into_pyobject(center.py())?);
+    Ok(PyTrajectory { kind: TrajKind::Sinusoid(Sinusoid { center: c, amplitude: a, omega, phase, phases }), call })
 }
 
 /// R_d(t) = Rot(axis, center + amplitude sin(ω t + phase)) r0, about a fixed world axis.
 #[pyfunction]
 #[pyo3(signature = (r0, axis, amplitude, omega, phase=0.0, center=0.0))]
 pub fn axis_sinusoid(r0: &Bound<'_, PyAny>, axis: &Bound<'_, PyAny>, amplitude: f64, omega: f64, phase: f64, center: f64) -> PyResult<PyOrientationTrajectory> {
+    let (r0_arg, axis_arg) = (r0, axis);
     let r0 = rotation_arg("r0", r0)?;
     let axis = vec3_arg("axis", axis)?;
     if !(axis.norm() > 1e-12) {
         return Err(invalid("axis_sinusoid: the axis must be non-zero".into()));
     }
     opspace::error::check_finite("axis_sinusoid", &[amplitude, omega, phase, center]).py()?;
-    Ok(PyOrientationTrajectory { kind: OriKind::AxisSinusoid(AxisSinusoid { r0, axis: axis.normalize(), center, amplitude, omega, phase }) })
+    let call = Call::new("axis_sinusoid", (r0_arg, axis_arg, amplitude, omega, phase, center).into_pyobject(axis_arg.py())?);
+    Ok(PyOrientationTrajectory { kind: OriKind::AxisSinusoid(AxisSinusoid { r0, axis: axis.normalize(), center, amplitude, omega, phase }), call })
 }
 
 /// A constant set-point.
 #[pyfunction]
 pub fn constant(x: &Bound<'_, PyAny>) -> PyResult<PyTrajectory> {
-    Ok(PyTrajectory { kind: TrajKind::Constant(Constant(dyn_vec_arg("x", x)?)) })
+    let v = dyn_vec_arg("x", x)?;
+    let call = Call::new("constant", (v.clone(),).into_pyobject(x.py())?);
+    Ok(PyTrajectory { kind: TrajKind::Constant(Constant(v)), call })
 }
 
 #[derive(Clone, Copy)]
@@ -158,6 +179,8 @@ impl OriKind {
 #[pyclass(name = "OrientationTrajectory", module = "opspace._core", frozen)]
 pub struct PyOrientationTrajectory {
     pub(crate) kind: OriKind,
+    /// The constructor call, for pickling.
+    call: Call,
 }
 
 #[pymethods]
@@ -170,6 +193,14 @@ impl PyOrientationTrajectory {
         let rr = PyArray2::from_vec2(py, &rows)?.into_any();
         Ok((rr, PyArray1::from_slice(py, w.as_slice()), PyArray1::from_slice(py, a.as_slice())))
     }
+    /// Pickles the trajectory as its constructor call.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (&'static str, Py<PyTuple>))> {
+        self.call.reduce(&py.get_type::<PyOrientationTrajectory>())
+    }
+    #[classmethod]
+    fn _rebuild<'py>(cls: &Bound<'py, PyType>, function: &str, args: &Bound<'py, PyTuple>) -> PyResult<Bound<'py, PyAny>> {
+        call_core(cls.py(), function, args)
+    }
 }
 
 /// Slerp from R0 to R1 with the minimum-jerk time law over [t0, t0 + duration].
@@ -178,13 +209,15 @@ impl PyOrientationTrajectory {
 pub fn slerp(r0: &Bound<'_, PyAny>, r1: &Bound<'_, PyAny>, duration: f64, t0: f64) -> PyResult<PyOrientationTrajectory> {
     let (a, b) = (rotation_arg("r0", r0)?, rotation_arg("r1", r1)?);
     opspace::error::check_finite("t0", &[t0]).py()?;
-    Ok(PyOrientationTrajectory { kind: OriKind::Slerp(Slerp::new(&a, &b, t0, duration).py()?) })
+    let call = Call::new("slerp", (r0, r1, duration, t0).into_pyobject(r0.py())?);
+    Ok(PyOrientationTrajectory { kind: OriKind::Slerp(Slerp::new(&a, &b, t0, duration).py()?), call })
 }
 
 /// A fixed orientation.
 #[pyfunction]
 pub fn constant_orientation(r: &Bound<'_, PyAny>) -> PyResult<PyOrientationTrajectory> {
-    Ok(PyOrientationTrajectory { kind: OriKind::Constant(rotation_arg("r", r)?) })
+    let call = Call::new("constant_orientation", (r,).into_pyobject(r.py())?);
+    Ok(PyOrientationTrajectory { kind: OriKind::Constant(rotation_arg("r", r)?), call })
 }
 
 

@@ -2,7 +2,7 @@
 //! and `whole_body_controller` (a `Controller` whose last tick can be read).
 
 use crate::control::{field, float_field, frame_task, required, trajectory_field, PyController};
-use crate::convert::{dyn_vec_arg, frame_arg, input, invalid, matrix_arg, prepare, run, row_major_view, vec3_arg, vec_arg, PyResultExt};
+use crate::convert::{dyn_vec_arg, frame_arg, guarded, input, invalid, matrix_arg, prepare, run, row_major_view, vec3_arg, vec_arg, PyResultExt};
 use crate::robot::PyRobot;
 use nalgebra::{DMatrix, DVector};
 use numpy::{PyArray1, PyArray2, PyArrayDyn};
@@ -186,7 +186,8 @@ pub fn whole_body_controller(
         w.distribution.margins.validate().py()?;
     }
     let inner = Arc::new(Mutex::new(w));
-    let base = PyController::new(Box::new(Shared(inner.clone())), "whole_body", nv);
+    let args = (contacts, tasks, posture, internal_forces).into_pyobject(py)?;
+    let base = PyController::new(Box::new(Shared(inner.clone())), "whole_body", nv).built_by("whole_body_controller", robot, args)?;
     Py::new(py, (PyWholeBody { inner }, base))
 }
 
@@ -196,9 +197,11 @@ pub fn whole_body_controller(
 #[pymethods]
 impl PyRobot {
     /// The centre of mass c(q) (3,), world axes. Batchable.
-    fn com<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let p = prepare(&[input("q", q, self.model.nq)])?;
-        run(py, &self.model, &mut self.data, &p, &[3], |m, d, i, o| {
+    #[pyo3(signature = (q, *, out=None))]
+    fn com<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, out: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let r = self.snap();
+        let p = prepare(&[input("q", q, r.model.nq)])?;
+        run(py, &r, &p, &[3], out, |m, d, i, o| {
             kinematics::forward_kinematics(m, d, i[0])?;
             o.copy_from_slice(kinematics::center_of_mass(m, d)?.as_slice());
             Ok(())
@@ -206,10 +209,12 @@ impl PyRobot {
     }
 
     /// The centre-of-mass Jacobian J_c(q) (3, nv): ċ = J_c q̇. Batchable.
-    fn com_jacobian<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let nv = self.model.nv;
-        let p = prepare(&[input("q", q, self.model.nq)])?;
-        run(py, &self.model, &mut self.data, &p, &[3, nv], |m, d, i, o| {
+    #[pyo3(signature = (q, *, out=None))]
+    fn com_jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, out: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let r = self.snap();
+        let nv = r.model.nv;
+        let p = prepare(&[input("q", q, r.model.nq)])?;
+        run(py, &r, &p, &[3, nv], out, |m, d, i, o| {
             kinematics::forward_kinematics(m, d, i[0])?;
             kinematics::center_of_mass(m, d)?;
             let mut view = row_major_view(o, 3, nv);
@@ -218,9 +223,11 @@ impl PyRobot {
     }
 
     /// J̇_c q̇ (3,): the centre of mass's acceleration at q̈ = 0. Batchable.
-    fn com_jacobian_dot_times_v<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>, v: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let p = prepare(&[input("q", q, self.model.nq), input("v", v, self.model.nv)])?;
-        run(py, &self.model, &mut self.data, &p, &[3], |m, d, i, o| {
+    #[pyo3(signature = (q, v, *, out=None))]
+    fn com_jacobian_dot_times_v<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, v: &Bound<'py, PyAny>, out: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let r = self.snap();
+        let p = prepare(&[input("q", q, r.model.nq), input("v", v, r.model.nv)])?;
+        run(py, &r, &p, &[3], out, |m, d, i, o| {
             kinematics::forward_kinematics_with_velocity(m, d, i[0], i[1])?;
             kinematics::center_of_mass(m, d)?;
             o.copy_from_slice(kinematics::com_jacobian_dot_times_v(m, d).as_slice());
@@ -230,9 +237,11 @@ impl PyRobot {
 
     /// The centroidal momentum h_G = [M ċ; k_G] (6,): linear momentum, then the angular
     /// momentum about the centre of mass (world axes). Batchable.
-    fn centroidal_momentum<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>, v: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let p = prepare(&[input("q", q, self.model.nq), input("v", v, self.model.nv)])?;
-        run(py, &self.model, &mut self.data, &p, &[6], |m, d, i, o| {
+    #[pyo3(signature = (q, v, *, out=None))]
+    fn centroidal_momentum<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, v: &Bound<'py, PyAny>, out: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let r = self.snap();
+        let p = prepare(&[input("q", q, r.model.nq), input("v", v, r.model.nv)])?;
+        run(py, &r, &p, &[6], out, |m, d, i, o| {
             kinematics::forward_kinematics_with_velocity(m, d, i[0], i[1])?;
             kinematics::center_of_mass(m, d)?;
             let (l, a) = kinematics::centroidal_momentum(m, d);
@@ -243,10 +252,12 @@ impl PyRobot {
     }
 
     /// The centroidal momentum matrix A_G(q) (6, nv), h_G = A_G q̇. Batchable.
-    fn centroidal_momentum_matrix<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let nv = self.model.nv;
-        let p = prepare(&[input("q", q, self.model.nq)])?;
-        run(py, &self.model, &mut self.data, &p, &[6, nv], |m, d, i, o| {
+    #[pyo3(signature = (q, *, out=None))]
+    fn centroidal_momentum_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, out: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let r = self.snap();
+        let nv = r.model.nv;
+        let p = prepare(&[input("q", q, r.model.nq)])?;
+        run(py, &r, &p, &[6, nv], out, |m, d, i, o| {
             kinematics::forward_kinematics(m, d, i[0])?;
             kinematics::center_of_mass(m, d)?;
             let mut view = row_major_view(o, 6, nv);
@@ -259,7 +270,7 @@ impl PyRobot {
     /// Jacobian at the origin), "com" (3 rows), or a Jacobian (m, nv) with `jdot_v`.
     #[pyo3(signature = (q, v, contacts, task, jdot_v=None))]
     fn contact_dynamics<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
@@ -267,7 +278,8 @@ impl PyRobot {
         task: &Bound<'py, PyAny>,
         jdot_v: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let m = (*self.model).clone();
+        let r = self.snap();
+        let m: &opspace::Model = &r.model;
         let qv = dyn_vec_arg("q", q)?;
         let vv = dyn_vec_arg("v", v)?;
         m.check_q(&qv).py()?;
@@ -276,38 +288,39 @@ impl PyRobot {
         for c in contacts.iter() {
             cs.push(contact_arg(&m, &c)?);
         }
-        let d = &mut self.data;
-        let (j, h) = if matches!(task.extract::<String>(), Ok(ref s) if s == "com") {
-            kinematics::forward_kinematics_with_velocity(&m, d, &qv, &vv).py()?;
-            kinematics::center_of_mass(&m, d).py()?;
-            let mut j = DMatrix::zeros(3, m.nv);
-            kinematics::com_jacobian(&m, d, &mut j).py()?;
-            (j, kinematics::com_jacobian_dot_times_v(&m, d).as_slice().to_vec())
-        } else if let Ok(f) = frame_arg(&m, task) {
-            kinematics::forward_kinematics_with_velocity(&m, d, &qv, &vv).py()?;
-            let mut j = DMatrix::zeros(6, m.nv);
-            kinematics::frame_jacobian(&m, d, f, &opspace::spatial::Vec3::zeros(), Expressed::World, &mut j).py()?;
-            let h = kinematics::frame_jacobian_dot_times_v(&m, d, f, &opspace::spatial::Vec3::zeros(), Expressed::World).py()?;
-            (j, h.as_slice().to_vec())
-        } else {
-            let j = matrix_arg("task", task, None, Some(m.nv))?;
-            let h = match jdot_v {
-                Some(x) => dyn_vec_arg("jdot_v", x)?,
-                None => return Err(invalid("contact_dynamics: a Jacobian task needs jdot_v".into())),
+        let res = r.with_data(|d| -> PyResult<_> {
+            let (j, h) = if matches!(task.extract::<String>(), Ok(ref s) if s == "com") {
+                kinematics::forward_kinematics_with_velocity(&m, d, &qv, &vv).py()?;
+                kinematics::center_of_mass(&m, d).py()?;
+                let mut j = DMatrix::zeros(3, m.nv);
+                kinematics::com_jacobian(&m, d, &mut j).py()?;
+                (j, kinematics::com_jacobian_dot_times_v(&m, d).as_slice().to_vec())
+            } else if let Ok(f) = frame_arg(&m, task) {
+                kinematics::forward_kinematics_with_velocity(&m, d, &qv, &vv).py()?;
+                let mut j = DMatrix::zeros(6, m.nv);
+                kinematics::frame_jacobian(&m, d, f, &opspace::spatial::Vec3::zeros(), Expressed::World, &mut j).py()?;
+                let h = kinematics::frame_jacobian_dot_times_v(&m, d, f, &opspace::spatial::Vec3::zeros(), Expressed::World).py()?;
+                (j, h.as_slice().to_vec())
+            } else {
+                let j = matrix_arg("task", task, None, Some(m.nv))?;
+                let h = match jdot_v {
+                    Some(x) => dyn_vec_arg("jdot_v", x)?,
+                    None => return Err(invalid("contact_dynamics: a Jacobian task needs jdot_v".into())),
+                };
+                (j, h)
             };
-            (j, h)
-        };
-        let r = opspace::control::contact_dynamics(&m, d, &qv, &vv, &cs, &j, &h).py()?;
+            guarded(|| opspace::control::contact_dynamics(m, d, &qv, &vv, &cs, &j, &h)).py()
+        })?;
         let out = PyDict::new(py);
-        out.set_item("Lambda", mat(py, &r.lambda))?;
-        out.set_item("mu", PyArray1::from_slice(py, r.mu.as_slice()))?;
-        out.set_item("p", PyArray1::from_slice(py, r.p.as_slice()))?;
-        out.set_item("Jstar", mat(py, &r.jstar))?;
-        out.set_item("Ns", mat(py, &r.ns))?;
+        out.set_item("Lambda", mat(py, &res.lambda))?;
+        out.set_item("mu", PyArray1::from_slice(py, res.mu.as_slice()))?;
+        out.set_item("p", PyArray1::from_slice(py, res.p.as_slice()))?;
+        out.set_item("Jstar", mat(py, &res.jstar))?;
+        out.set_item("Ns", mat(py, &res.ns))?;
         let mut forces = Vec::new();
         let mut o = 0;
         for c in &cs {
-            forces.push(PyArray1::from_slice(py, &r.forces.as_slice()[o..o + c.dim()]));
+            forces.push(PyArray1::from_slice(py, &res.forces.as_slice()[o..o + c.dim()]));
             o += c.dim();
         }
         out.set_item("forces", forces)?;

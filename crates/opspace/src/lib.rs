@@ -20,6 +20,7 @@
 //! assert_eq!(j.ncols(), 2);
 //! ```
 
+pub mod cancel;
 pub mod control;
 pub mod data;
 pub mod dynamics;

@@ -201,7 +201,7 @@ pub fn solve_into(model: &Model, data: &mut Data, ws: &mut IkWorkspace, frame: u
             best = Some(run);
         }
         let out_of_time = opts.time_budget.is_some_and(|t| start.elapsed().as_secs_f64() >= t);
-        if run.converged || out_of_reach || restarts >= opts.restarts || out_of_time {
+        if run.converged || out_of_reach || restarts >= opts.restarts || out_of_time || opts.cancel.is_set() {
             break;
         }
         model.random_configuration_into(&mut rng, &mut ws.q);

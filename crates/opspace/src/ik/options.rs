@@ -147,6 +147,8 @@ pub struct IkOptions {
     /// The configuration returned always meets the task tolerance.
     pub secondary_tol: f64,
     pub secondary_slack: f64,
+    /// Checked between runs: once set, the solve returns the best configuration so far.
+    pub cancel: crate::cancel::Cancel,
 }
 
 impl Default for IkOptions {
@@ -173,6 +175,7 @@ impl Default for IkOptions {
             seed: 0,
             secondary_tol: 1e-6,
             secondary_slack: 1e-3,
+            cancel: crate::cancel::Cancel::default(),
         }
     }
 }

@@ -116,6 +116,8 @@ pub struct Simulator {
     /// Γ applied during the last step.
     pub tau: Vec<f64>,
     pub log: Log,
+    /// Checked between steps: once set, `run` returns early (the log holds the steps made).
+    pub cancel: crate::cancel::Cancel,
     fext: Vec<Force>,
     task_x: Vec<f64>,
     task_xd: Vec<f64>,
@@ -140,6 +142,7 @@ impl Simulator {
         let mk = || vec![0.0; nv];
         Ok(Simulator {
             log: Log::new(nq, nv, 0, 0),
+            cancel: crate::cancel::Cancel::default(),
             data,
             config,
             q,
@@ -437,6 +440,9 @@ impl Simulator {
         let n = if steps < usize::MAX as f64 { steps as usize } else { usize::MAX };
         self.log.try_reserve(n)?;
         for _ in 0..n {
+            if self.cancel.is_set() {
+                break;
+            }
             self.step(controller)?;
         }
         Ok(())

@@ -1,0 +1,418 @@
+//! The one batch runner of the bindings, and the long calls' Ctrl-C.
+//!
+//! A binding describes its inputs ([`prepare`]) and output shapes and gives a closure
+//! `f(model, data, inputs, outputs)` for one item. [`run_multi`] calls it once (1-D
+//! inputs, on the robot's workspace, GIL held) or, for (N, width) inputs, N times on
+//! the thread pool with the GIL released for the whole batch:
+//!
+//! * inputs are read in place (no copy of what numpy holds): an item whose numbers are
+//!   not contiguous (a Fortran-order or strided array) is gathered into a small buffer;
+//! * outputs are fresh uninitialised numpy arrays (every kernel writes all its output,
+//!   so each entry is written exactly once) or the caller's `out=` array; their sizes
+//!   are computed with checked arithmetic and an allocation that fails is a MemoryError;
+//! * the items are cut into chunks (several per thread, for the balance on a loaded
+//!   machine), each chunk with its own `Data`;
+//! * the calling thread waits with the GIL released and checks for signals every
+//!   [`SIGNAL_POLL`]: on Ctrl-C the workers stop at their next item and the call raises
+//!   KeyboardInterrupt ([`interruptible`], also used by IK and the simulator).
+
+use crate::convert::{error_of_class, to_pyerr, PyResultExt, MAX_ARGS};
+use crate::robot::Snap;
+use numpy::npyffi::{self, npy_intp, NPY_ARRAY_ALIGNED, NPY_ARRAY_WRITEABLE, PY_ARRAY_API};
+use numpy::{Element, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use opspace::cancel::Cancel;
+use opspace::{Data, Model};
+use pyo3::prelude::*;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Duration;
+
+pub use crate::convert::{input, prepare, Input, Prepared};
+
+/// How often a thread waiting for a long call checks for signals.
+pub const SIGNAL_POLL: Duration = Duration::from_millis(20);
+
+/// Chunks per pool thread of a batch: enough for the balance when another process
+/// takes a core for a while, few enough that a chunk's `Data` costs nothing.
+const CHUNKS_PER_THREAD: usize = 8;
+
+/// The thread pool of the batches, one per process. rayon's global pool does not
+/// survive `fork` (the child has none of its threads and would wait for them
+/// forever): a child makes its own pool on first use, and the parent's is leaked
+/// there (its threads exist only in the parent).
+pub fn pool() -> std::sync::Arc<rayon::ThreadPool> {
+    use std::sync::{Arc, Mutex};
+    static POOL: Mutex<Option<(u32, Arc<rayon::ThreadPool>)>> = Mutex::new(None);
+    let pid = std::process::id();
+    let mut slot = POOL.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((p, pool)) = slot.as_ref() {
+        if *p == pid {
+            return pool.clone();
+        }
+    }
+    if let Some(stale) = slot.take() {
+        std::mem::forget(stale);
+    }
+    let pool = Arc::new(rayon::ThreadPoolBuilder::new().build().expect("a thread pool"));
+    *slot = Some((pid, pool.clone()));
+    pool
+}
+
+/// Runs `work(cancel)` on the pool with the GIL released; the calling thread waits,
+/// taking the GIL back every [`SIGNAL_POLL`] to check for signals. On a signal
+/// (Ctrl-C) it sets `cancel`, waits for `work` to return (the work checks `cancel`
+/// between its units: items, restarts, steps) and raises the signal's exception
+/// (KeyboardInterrupt). Panics in `work` are caught (an opspace error).
+pub fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&Cancel) -> opspace::Result<T> + Send) -> PyResult<T> {
+    let cancel = Cancel::new();
+    let pool = pool();
+    let (tx, rx) = std::sync::mpsc::sync_channel(1);
+    let (result, signal) = py.detach(move || {
+        let mut signal: Option<PyErr> = None;
+        let r = pool.in_place_scope(|s| {
+            let c = cancel.clone();
+            s.spawn(move |_| {
+                let _ = tx.send(guarded(|| work(&c)));
+            });
+            loop {
+                match rx.recv_timeout(SIGNAL_POLL) {
+                    Ok(r) => return r,
+                    Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                        if signal.is_none() {
+                            if let Err(e) = Python::attach(|py| py.check_signals()) {
+                                signal = Some(e);
+                                cancel.set();
+                            }
+                        }
+                    }
+                    Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                        return Err(opspace::Error::invalid("internal error (please report)", "the worker ended without a result"))
+                    }
+                }
+            }
+        });
+        (r, signal)
+    });
+    match signal {
+        Some(e) => Err(e),
+        None => result.py(),
+    }
+}
+
+/// Runs `f`, turning a panic into an opspace error (no PanicException reaches Python).
+pub fn guarded<T, F: FnOnce() -> opspace::Result<T>>(f: F) -> opspace::Result<T> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".into());
+            Err(opspace::Error::invalid("internal error (please report)", msg))
+        }
+    }
+}
+
+// ---------------------------------------------------------------- views of numpy arrays
+
+/// Where batch items stopped (an error of the core at item k, or Ctrl-C).
+enum Stop {
+    Failed(usize, opspace::Error),
+    Cancelled,
+}
+
+/// The one batch loop of the bindings: `f(data, extra, k)` for the items k = 0..n in
+/// parallel with the GIL released (see the module doc), one workspace (a `Data` and
+/// `new_extra()`) per chunk. Panics become errors; the error of the lowest failing
+/// item is raised, naming it. Returns the items' results in order.
+pub fn batch_map<X, T, F>(py: Python<'_>, model: &Model, n: usize, new_extra: impl Fn() -> X + Sync, f: F) -> PyResult<Vec<T>>
+where
+    F: Fn(&mut Data, &mut X, usize) -> opspace::Result<T> + Sync,
+    T: Send,
+{
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let pool = pool();
+    let chunk = n.div_ceil(CHUNKS_PER_THREAD * pool.current_num_threads()).max(1);
+    let first_failed = AtomicUsize::new(usize::MAX);
+    let chunks = interruptible(py, |cancel| {
+        Ok((0..n.div_ceil(chunk))
+            .into_par_iter()
+            .map(|c| {
+                let items = c * chunk..((c + 1) * chunk).min(n);
+                let mut done = Vec::with_capacity(items.len());
+                if cancel.is_set() || items.start > first_failed.load(Ordering::Relaxed) {
+                    return Ok(done);
+                }
+                let (mut d, mut x) = (Data::new(model), new_extra());
+                for k in items {
+                    if cancel.is_set() {
+                        return Err(Stop::Cancelled);
+                    }
+                    if k > first_failed.load(Ordering::Relaxed) {
+                        break; // a lower item failed: this result is not needed
+                    }
+                    match guarded(|| f(&mut d, &mut x, k)) {
+                        Ok(t) => done.push(t),
+                        Err(e) => {
+                            first_failed.fetch_min(k, Ordering::Relaxed);
+                            return Err(Stop::Failed(k, e));
+                        }
+                    }
+                }
+                Ok(done)
+            })
+            .collect::<Vec<Result<Vec<T>, Stop>>>())
+    })?;
+    let mut failed: Option<(usize, opspace::Error)> = None;
+    let mut all = Vec::with_capacity(n);
+    for c in chunks {
+        match c {
+            Ok(v) => all.extend(v),
+            Err(Stop::Failed(k, e)) if failed.as_ref().is_none_or(|(j, _)| k < *j) => failed = Some((k, e)),
+            Err(_) => {}
+        }
+    }
+    match failed {
+        Some((k, e)) => Err(to_pyerr(&e, Some(format!("batch item {k}")))),
+        None if all.len() == n => Ok(all),
+        None => Err(error_of_class("InvalidArgumentError", "the batch was cancelled".into())),
+    }
+}
+
+/// [`batch_map`] for a batch of `n` (`batch` Some(n)), or for a single item on the
+/// robot's workspace (GIL held, errors without an item prefix).
+pub fn map_items<X, T, F>(py: Python<'_>, robot: &Snap<'_>, batch: Option<usize>, new_extra: impl Fn() -> X + Sync, f: F) -> PyResult<Vec<T>>
+where
+    F: Fn(&mut Data, &mut X, usize) -> opspace::Result<T> + Sync,
+    T: Send,
+{
+    match batch {
+        None => Ok(vec![robot.with_data(|d| guarded(|| f(d, &mut new_extra(), 0))).py()?]),
+        Some(n) => batch_map(py, &robot.model, n, new_extra, f),
+    }
+}
+
+/// A read-only view of one prepared input, read in place: `width` numbers per item,
+/// strides in elements (a 1-D input is one item).
+#[derive(Clone, Copy)]
+pub struct InView {
+    ptr: *const f64,
+    items: usize,
+    width: usize,
+    item_stride: isize,
+    stride: isize,
+}
+// SAFETY: the views only read arrays that the call keeps alive until the batch ends.
+unsafe impl Send for InView {}
+unsafe impl Sync for InView {}
+
+impl InView {
+    /// The view of input `i` of `prepared` (which must outlive every use of the view).
+    pub fn of(prepared: &Prepared<'_>, i: usize) -> Self {
+        let (a, width) = &prepared.arrays[i];
+        let s = a.strides();
+        // aligned float64 arrays only (as_f64_strided): byte strides are multiples of 8
+        let (items, item_stride, stride) = match s.len() {
+            1 => (1, 0, s[0] / 8),
+            _ => (a.shape()[0], s[0] / 8, s[1] / 8),
+        };
+        InView { ptr: a.data(), items, width: *width, item_stride, stride }
+    }
+    /// Item k: in place when its numbers are contiguous, else gathered into `buf`.
+    ///
+    /// SAFETY: the array outlives `'a` (k is checked).
+    pub unsafe fn item<'a>(&self, k: usize, buf: &'a mut Vec<f64>) -> &'a [f64] {
+        assert!(k < self.items, "batch item {k} of {}", self.items);
+        if self.width == 0 {
+            return &[];
+        }
+        let p = unsafe { self.ptr.offset(k as isize * self.item_stride) };
+        if self.stride == 1 {
+            return unsafe { std::slice::from_raw_parts(p, self.width) };
+        }
+        buf.clear();
+        buf.extend((0..self.width as isize).map(|i| unsafe { *p.offset(i * self.stride) }));
+        buf
+    }
+}
+
+/// The bytes an array spans: [lowest, highest] address (for the overlap test of `out=`).
+fn span(a: &Bound<'_, PyArrayDyn<f64>>) -> Option<(isize, isize)> {
+    if a.len() == 0 {
+        return None;
+    }
+    let (mut lo, mut hi) = (a.data() as isize, a.data() as isize + 7);
+    for (&n, &s) in a.shape().iter().zip(a.strides()) {
+        let d = (n as isize - 1) * s;
+        if d < 0 {
+            lo += d;
+        } else {
+            hi += d;
+        }
+    }
+    Some((lo, hi))
+}
+
+fn shape_text(d: &[usize]) -> String {
+    match d.len() {
+        1 => format!("({},)", d[0]),
+        _ => format!("({})", d.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", ")),
+    }
+}
+
+/// A fresh uninitialised C-contiguous float64 array of shape `dims`; MemoryError
+/// (naming the shape) when its size overflows or it cannot be allocated.
+pub fn new_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let bytes = dims.iter().try_fold(8usize, |a, &d| a.checked_mul(d)).filter(|&b| b <= isize::MAX as usize);
+    if bytes.is_none() {
+        return Err(pyo3::exceptions::PyMemoryError::new_err(format!("an output of shape {} does not fit in memory", shape_text(dims))));
+    }
+    let mut d: Vec<npy_intp> = dims.iter().map(|&x| x as npy_intp).collect();
+    // SAFETY: the numpy C API with a new reference to the float64 descriptor (the call steals it)
+    let ptr = unsafe {
+        PY_ARRAY_API.PyArray_NewFromDescr(
+            py,
+            npyffi::get_type_object(py, npyffi::NpyTypes::PyArray_Type),
+            f64::get_dtype(py).into_dtype_ptr(),
+            d.len() as std::ffi::c_int,
+            d.as_mut_ptr(),
+            std::ptr::null_mut(),
+            std::ptr::null_mut(),
+            0,
+            std::ptr::null_mut(),
+        )
+    };
+    let a = unsafe { Bound::from_owned_ptr_or_err(py, ptr) }.map_err(|e| {
+        if e.is_instance_of::<pyo3::exceptions::PyMemoryError>(py) {
+            pyo3::exceptions::PyMemoryError::new_err(format!("an output of shape {} does not fit in memory ({e})", shape_text(dims)))
+        } else {
+            e
+        }
+    })?;
+    // SAFETY: PyArray_NewFromDescr made a float64 ndarray
+    Ok(unsafe { a.cast_into_unchecked() })
+}
+
+/// The caller's `out=` array for an output of shape `dims`: a writeable, aligned,
+/// C-contiguous float64 ndarray of exactly that shape, overlapping no input.
+fn out_arg<'py>(out: &Bound<'py, PyAny>, dims: &[usize], prepared: &Prepared<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let bad = |m: String| error_of_class("InvalidArgumentError", format!("out: {m}"));
+    let a = out.cast::<PyArrayDyn<f64>>().map_err(|_| bad(format!("expected a float64 numpy array of shape {}", shape_text(dims))))?;
+    if a.shape() != dims {
+        return Err(error_of_class("ShapeError", format!("out: expected shape {}, got {}", shape_text(dims), shape_text(a.shape()))));
+    }
+    // SAFETY: reads the flags of a live array
+    let flags = unsafe { (*a.as_array_ptr()).fields.flags };
+    if flags & NPY_ARRAY_WRITEABLE == 0 || flags & NPY_ARRAY_ALIGNED == 0 || !a.is_c_contiguous() || !a.dtype().is_native_byteorder().unwrap_or(false) {
+        return Err(bad("must be writeable, aligned, C-contiguous and in native byte order".into()));
+    }
+    if let Some((lo, hi)) = span(a) {
+        for (inp, _) in &prepared.arrays {
+            if let Some((a0, a1)) = span(inp) {
+                if a0 <= hi && lo <= a1 {
+                    return Err(bad("shares memory with an input (give a separate array)".into()));
+                }
+            }
+        }
+    }
+    Ok(a.clone())
+}
+
+/// An output's memory for the workers: item k owns `[k·item, (k+1)·item)`.
+struct OutView(*mut f64, usize);
+// SAFETY: items write disjoint ranges of arrays that the call keeps alive.
+unsafe impl Send for OutView {}
+unsafe impl Sync for OutView {}
+
+/// Runs `f` on single or batched inputs; returns one array per output shape: fresh
+/// ones, or for the first output the caller's `out` (see the module doc).
+///
+/// `f(model, data, inputs, outputs)`: `inputs[k]` is the k-th input item,
+/// `outputs[k]` the k-th output item (row-major, of `out_shapes[k]`), to be written whole.
+pub fn run_multi<'py, F>(
+    py: Python<'py>,
+    robot: &Snap<'_>,
+    prepared: &Prepared<'py>,
+    out_shapes: &[&[usize]],
+    out: Option<&Bound<'py, PyAny>>,
+    f: F,
+) -> PyResult<Vec<Bound<'py, PyArrayDyn<f64>>>>
+where
+    F: Fn(&Model, &mut Data, &[&[f64]], &mut [&mut [f64]]) -> opspace::Result<()> + Sync,
+{
+    assert!(out_shapes.len() <= MAX_ARGS, "at most {MAX_ARGS} outputs");
+    let mut outs = Vec::with_capacity(out_shapes.len());
+    for (i, s) in out_shapes.iter().enumerate() {
+        let dims: Vec<usize> = prepared.batch.into_iter().chain(s.iter().copied()).collect();
+        outs.push(match out.filter(|o| i == 0 && !o.is_none()) {
+            Some(o) => out_arg(o, &dims, prepared)?,
+            None => new_output(py, &dims)?,
+        });
+    }
+    let sizes: Vec<usize> = out_shapes.iter().map(|s| s.iter().product()).collect();
+    let ins: Vec<InView> = (0..prepared.arrays.len()).map(|i| InView::of(prepared, i)).collect();
+    let ptrs: Vec<OutView> = outs.iter().zip(&sizes).map(|(a, &s)| OutView(a.data(), s)).collect();
+    let (nin, nout) = (ins.len(), ptrs.len());
+    let model = &robot.model;
+    let bufs = || -> [Vec<f64>; MAX_ARGS] { std::array::from_fn(|k| Vec::with_capacity(ins.get(k).map_or(0, |v| v.width))) };
+    let item = |d: &mut Data, bufs: &mut [Vec<f64>; MAX_ARGS], k: usize| {
+        const EMPTY: &[f64] = &[];
+        let mut in_sl: [&[f64]; MAX_ARGS] = [EMPTY; MAX_ARGS];
+        for ((slot, v), buf) in in_sl.iter_mut().zip(&ins).zip(bufs.iter_mut()) {
+            // SAFETY: k < the batch (or 0 for one item); the inputs live until the call returns
+            *slot = unsafe { v.item(k, buf) };
+        }
+        let mut out_sl: [&mut [f64]; MAX_ARGS] = Default::default();
+        for (slot, p) in out_sl.iter_mut().zip(&ptrs) {
+            // SAFETY: item k writes only its own disjoint range of each output
+            *slot = unsafe { std::slice::from_raw_parts_mut(p.0.add(k * p.1), p.1) };
+        }
+        f(model, d, &in_sl[..nin], &mut out_sl[..nout])
+    };
+    match prepared.batch {
+        None => robot.with_data(|d| guarded(|| item(d, &mut bufs(), 0))).py()?,
+        Some(n) => {
+            batch_map(py, model, n, bufs, item)?;
+        }
+    }
+    Ok(outs)
+}
+
+/// [`run_multi`] with one output (`out`: the caller's array for it, or None).
+pub fn run<'py, F>(
+    py: Python<'py>,
+    robot: &Snap<'_>,
+    prepared: &Prepared<'py>,
+    out_shape: &[usize],
+    out: Option<&Bound<'py, PyAny>>,
+    f: F,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+where
+    F: Fn(&Model, &mut Data, &[&[f64]], &mut [f64]) -> opspace::Result<()> + Sync,
+{
+    let mut v = run_multi(py, robot, prepared, &[out_shape], out, |m, d, i, o| f(m, d, i, &mut *o[0]))?;
+    Ok(v.pop().expect("one output"))
+}
+
+/// [`run`] for a scalar result: a float for single inputs, an (N,) array for batches
+/// (or the caller's `out`).
+pub fn run_scalar<'py, F>(py: Python<'py>, robot: &Snap<'_>, prepared: &Prepared<'py>, out: Option<&Bound<'py, PyAny>>, f: F) -> PyResult<Bound<'py, PyAny>>
+where
+    F: Fn(&Model, &mut Data, &[&[f64]]) -> opspace::Result<f64> + Sync,
+{
+    let given = out.is_some_and(|o| !o.is_none());
+    let a = run(py, robot, prepared, &[], out, |m, d, i, o| {
+        o[0] = f(m, d, i)?;
+        Ok(())
+    })?;
+    if prepared.batch.is_some() || given {
+        Ok(a.into_any())
+    } else {
+        // SAFETY: a fresh 0-d array of one float
+        let x: f64 = unsafe { *a.data() };
+        Ok(x.into_pyobject(py)?.into_any())
+    }
+}
