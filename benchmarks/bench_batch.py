@@ -7,12 +7,17 @@ matrix): a batch of n states (`robot.jacobian(Q, frame)`) against the Python
 loop of single calls over the same states, interleaved A B / B A over rounds;
 prints the ratio loop / batch per round (median and range). With `--out-arg`
 the batch also runs with a preallocated `out=` array (reused over rounds).
+The CPU ratio (the process's user + system time of the loop over the batch's) is
+the batch's efficiency per state; the wall ratio also counts how many cores the
+batch got (printed: CPU time / wall time; on a machine shared by other sessions
+the scheduler gives the process a share, and a batch's threads split it).
 Then the time of one small call (`frame_pose`, `gravity`, `nv`) in ns, the
 median of many blocks. The machine is shared: read the ranges, not one number.
 """
 
 import argparse
 import os
+import resource
 import statistics
 import time
 
@@ -38,9 +43,11 @@ def find_urdf(rel):
 
 
 def timed(f):
-    t0 = time.perf_counter_ns()
+    """(wall ns, CPU ns of the process: user + system, all threads)."""
+    u0, t0 = resource.getrusage(resource.RUSAGE_SELF), time.perf_counter_ns()
     f()
-    return time.perf_counter_ns() - t0
+    t1, u1 = time.perf_counter_ns(), resource.getrusage(resource.RUSAGE_SELF)
+    return t1 - t0, 1e9 * (u1.ru_utime - u0.ru_utime + u1.ru_stime - u0.ru_stime)
 
 
 def batch_rows(n, rounds, with_out):
@@ -54,21 +61,26 @@ def batch_rows(n, rounds, with_out):
                   (n, robot.nv, robot.nv))]
         for label, fb, fl, shape in cases:
             out = np.empty(shape)
-            ratios, ratios_out, tb, tl = [], [], [], []
+            ratios, ratios_out, cpu, cpu_out, tb, tl, share = [], [], [], [], [], [], []
             for r in range(rounds):
                 order = [("b", lambda: fb()), ("l", fl)] + ([("o", lambda: fb(out=out))] if with_out else [])
                 if r % 2:
                     order.reverse()
                 t = {k: timed(f) for k, f in order}
-                ratios.append(t["l"] / t["b"])
-                tb.append(t["b"] / n)
-                tl.append(t["l"] / n)
+                ratios.append(t["l"][0] / t["b"][0])
+                cpu.append(t["l"][1] / t["b"][1])
+                share.append(t["b"][1] / t["b"][0])
+                tb.append(t["b"][0] / n)
+                tl.append(t["l"][0] / n)
                 if with_out:
-                    ratios_out.append(t["l"] / t["o"])
-            line = (f"{name:6s} {label:15s} batch {statistics.median(tb):8.0f} ns/state, loop {statistics.median(tl):8.0f} ns/state, "
-                    f"loop/batch {statistics.median(ratios):5.2f} ({min(ratios):.2f}-{max(ratios):.2f})")
+                    ratios_out.append(t["l"][0] / t["o"][0])
+                    cpu_out.append(t["l"][1] / t["o"][1])
+            rng = lambda x: f"{statistics.median(x):5.2f} ({min(x):.2f}-{max(x):.2f})"  # noqa: E731
+            line = (f"{name:6s} {label:15s} batch {statistics.median(tb):7.0f} ns/state, loop {statistics.median(tl):7.0f}; "
+                    f"loop/batch wall {rng(ratios)}, CPU {rng(cpu)}")
             if with_out:
-                line += f", with out= {statistics.median(ratios_out):5.2f} ({min(ratios_out):.2f}-{max(ratios_out):.2f})"
+                line += f"; out= wall {rng(ratios_out)}, CPU {rng(cpu_out)}"
+            line += f"; cores the batch got {statistics.median(share):.2f}"
             print(line, flush=True)
 
 

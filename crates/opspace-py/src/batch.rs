@@ -210,6 +210,7 @@ unsafe impl Send for InView {}
 unsafe impl Sync for InView {}
 
 impl InView {
+    const NONE: InView = InView { ptr: std::ptr::null(), items: 0, width: 0, item_stride: 0, stride: 0 };
     /// The view of input `i` of `prepared` (which must outlive every use of the view).
     pub fn of(prepared: &Prepared<'_>, i: usize) -> Self {
         let (a, width) = &prepared.arrays[i];
@@ -270,14 +271,18 @@ pub fn new_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, P
     if bytes.is_none() {
         return Err(pyo3::exceptions::PyMemoryError::new_err(format!("an output of shape {} does not fit in memory", shape_text(dims))));
     }
-    let mut d: Vec<npy_intp> = dims.iter().map(|&x| x as npy_intp).collect();
+    assert!(dims.len() <= MAX_ARGS, "at most {MAX_ARGS} dimensions");
+    let mut d = [0 as npy_intp; MAX_ARGS];
+    for (x, &n) in d.iter_mut().zip(dims) {
+        *x = n as npy_intp;
+    }
     // SAFETY: the numpy C API with a new reference to the float64 descriptor (the call steals it)
     let ptr = unsafe {
         PY_ARRAY_API.PyArray_NewFromDescr(
             py,
             npyffi::get_type_object(py, npyffi::NpyTypes::PyArray_Type),
             f64::get_dtype(py).into_dtype_ptr(),
-            d.len() as std::ffi::c_int,
+            dims.len() as std::ffi::c_int,
             d.as_mut_ptr(),
             std::ptr::null_mut(),
             std::ptr::null_mut(),
@@ -322,6 +327,7 @@ fn out_arg<'py>(out: &Bound<'py, PyAny>, dims: &[usize], prepared: &Prepared<'py
 }
 
 /// An output's memory for the workers: item k owns `[k·item, (k+1)·item)`.
+#[derive(Clone, Copy)]
 struct OutView(*mut f64, usize);
 // SAFETY: items write disjoint ranges of arrays that the call keeps alive.
 unsafe impl Send for OutView {}
@@ -343,30 +349,40 @@ pub fn run_multi<'py, F>(
 where
     F: Fn(&Model, &mut Data, &[&[f64]], &mut [&mut [f64]]) -> opspace::Result<()> + Sync,
 {
-    assert!(out_shapes.len() <= MAX_ARGS, "at most {MAX_ARGS} outputs");
-    let mut outs = Vec::with_capacity(out_shapes.len());
+    let (nin, nout) = (prepared.arrays.len(), out_shapes.len());
+    assert!(nout <= MAX_ARGS && nin <= MAX_ARGS, "at most {MAX_ARGS} inputs and outputs");
+    // fixed-size arrays, not vectors: a single call allocates only its outputs
+    let (mut ins, mut ptrs) = ([InView::NONE; MAX_ARGS], [OutView(std::ptr::null_mut(), 0); MAX_ARGS]);
+    let mut outs = Vec::with_capacity(nout);
     for (i, s) in out_shapes.iter().enumerate() {
-        let dims: Vec<usize> = prepared.batch.into_iter().chain(s.iter().copied()).collect();
-        outs.push(match out.filter(|o| i == 0 && !o.is_none()) {
-            Some(o) => out_arg(o, &dims, prepared)?,
-            None => new_output(py, &dims)?,
-        });
+        let mut dims = [0usize; MAX_ARGS];
+        let lead = usize::from(prepared.batch.is_some());
+        assert!(s.len() + lead <= MAX_ARGS, "at most {MAX_ARGS} dimensions");
+        dims[0] = prepared.batch.unwrap_or(0);
+        dims[lead..lead + s.len()].copy_from_slice(s);
+        let dims = &dims[..lead + s.len()];
+        let a = match out.filter(|o| i == 0 && !o.is_none()) {
+            Some(o) => out_arg(o, dims, prepared)?,
+            None => new_output(py, dims)?,
+        };
+        ptrs[i] = OutView(a.data(), s.iter().product());
+        outs.push(a);
     }
-    let sizes: Vec<usize> = out_shapes.iter().map(|s| s.iter().product()).collect();
-    let ins: Vec<InView> = (0..prepared.arrays.len()).map(|i| InView::of(prepared, i)).collect();
-    let ptrs: Vec<OutView> = outs.iter().zip(&sizes).map(|(a, &s)| OutView(a.data(), s)).collect();
-    let (nin, nout) = (ins.len(), ptrs.len());
+    for (i, v) in ins.iter_mut().take(nin).enumerate() {
+        *v = InView::of(prepared, i);
+    }
     let model = &robot.model;
-    let bufs = || -> [Vec<f64>; MAX_ARGS] { std::array::from_fn(|k| Vec::with_capacity(ins.get(k).map_or(0, |v| v.width))) };
+    // gather buffers (they allocate only for an input whose items are not contiguous)
+    let bufs = || -> [Vec<f64>; MAX_ARGS] { std::array::from_fn(|_| Vec::new()) };
     let item = |d: &mut Data, bufs: &mut [Vec<f64>; MAX_ARGS], k: usize| {
         const EMPTY: &[f64] = &[];
         let mut in_sl: [&[f64]; MAX_ARGS] = [EMPTY; MAX_ARGS];
-        for ((slot, v), buf) in in_sl.iter_mut().zip(&ins).zip(bufs.iter_mut()) {
+        for ((slot, v), buf) in in_sl.iter_mut().zip(&ins[..nin]).zip(bufs.iter_mut()) {
             // SAFETY: k < the batch (or 0 for one item); the inputs live until the call returns
             *slot = unsafe { v.item(k, buf) };
         }
         let mut out_sl: [&mut [f64]; MAX_ARGS] = Default::default();
-        for (slot, p) in out_sl.iter_mut().zip(&ptrs) {
+        for (slot, p) in out_sl.iter_mut().zip(&ptrs[..nout]) {
             // SAFETY: item k writes only its own disjoint range of each output
             *slot = unsafe { std::slice::from_raw_parts_mut(p.0.add(k * p.1), p.1) };
         }

@@ -3,7 +3,7 @@
 //! here): a binding describes its inputs (name, Python object, width) and its output
 //! shapes, and gives a closure `f(model, data, inputs, outputs)` for one item.
 
-use numpy::{PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 
 /// Most array inputs one binding takes.
 pub const MAX_ARGS: usize = 8;
@@ -123,7 +123,8 @@ pub fn as_f64_array<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<
 /// else converted by [`as_f64_array`].
 pub fn as_f64_strided<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
-        if a.is_exact_instance_of::<numpy::PyUntypedArray>() && a.is_aligned() && a.dtype().is_native_byteorder().unwrap_or(false) {
+        // (the cast accepts native byte order only: a '>f8' array is converted)
+        if a.is_exact_instance_of::<numpy::PyUntypedArray>() && a.is_aligned() {
             return Ok(a.clone());
         }
     }
@@ -196,28 +197,10 @@ pub fn prepare<'py>(inputs: &[Input<'_, 'py>]) -> PyResult<Prepared<'py>> {
 
 pub use crate::batch::{batch_map, guarded, interruptible, map_items, run, run_multi, run_scalar};
 
-/// Remembers the last frame name looked up (holding a reference to the str
-/// object, so identity is a safe key): repeated calls with the same name skip
-/// the hash lookup.
-#[derive(Default)]
-pub struct FrameCache(Option<(Py<PyString>, usize)>);
-
 /// A frame argument: a name or an index.
 pub fn frame_arg(model: &Model, frame: &Bound<'_, PyAny>) -> PyResult<usize> {
-    frame_arg_cached(model, frame, &mut FrameCache::default())
-}
-
-/// [`frame_arg`] with a per-robot cache. The cache must be reset when the model's frames change.
-pub fn frame_arg_cached(model: &Model, frame: &Bound<'_, PyAny>, cache: &mut FrameCache) -> PyResult<usize> {
-    if let Some((s, id)) = &cache.0 {
-        if frame.is(s.bind(frame.py())) {
-            return Ok(*id);
-        }
-    }
     if let Ok(s) = frame.cast::<PyString>() {
-        let id = model.frame_id(&s.to_cow()?).py()?;
-        cache.0 = Some((s.clone().unbind(), id));
-        return Ok(id);
+        return model.frame_id(&s.to_cow()?).py();
     }
     if frame.is_instance_of::<pyo3::types::PyBool>() {
         return Err(error_of_class("InvalidArgumentError", "frame: expected a frame name (str) or index (int), got a bool".into()));

@@ -1,13 +1,13 @@
 //! The `Robot` class: construction, model facts and configurations (kinematics in `kinematics.rs`).
 
-use crate::convert::{error_of_class, frame_arg, frame_arg_cached, input, FrameCache, matrix_arg, prepare, run, vec_arg, PyResultExt};
+use crate::convert::{error_of_class, frame_arg, input, matrix_arg, prepare, run, vec_arg, PyResultExt};
 use crate::pickle::Recipe;
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
 use opspace::model::{FrameKind, Geometry};
 use opspace::spatial::{Transform, Vec3};
 use opspace::{Data, Model};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple, PyType};
+use pyo3::types::{PyDict, PyList, PyString, PyTuple, PyType};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 /// An opaque handle that carries a built model into `Robot.__new__`.
@@ -24,12 +24,38 @@ pub struct ModelHandle(pub Arc<Model>);
 /// A batch makes its own workspaces and holds no lock while it runs.
 #[pyclass(name = "Robot", module = "opspace._core", subclass, frozen)]
 pub struct PyRobot {
-    model: Mutex<Arc<Model>>,
+    state: GilCell<State>,
     work: Mutex<Workspace>,
     spare: Mutex<Vec<Workspace>>,
-    frame_cache: Mutex<(Arc<Model>, FrameCache)>,
     /// How the robot was built, for pickling (`__reduce__`).
     pub(crate) recipe: Mutex<Option<Recipe>>,
+}
+
+/// What only calls holding the GIL read or write: the current model and the last
+/// frame name looked up (a reference to the str object, so identity is a safe key;
+/// repeated calls with the same name skip the hash lookup).
+struct State {
+    model: Arc<Model>,
+    frame: Option<(Py<PyString>, usize)>,
+}
+
+/// A cell read and written only with the GIL held: every Python call holds it when it
+/// starts and the GIL serialises them, so no lock (and no atomic operation) is needed;
+/// the code that runs without the GIL (batches, IK, the simulator) works on the model
+/// snapshot its call took.
+struct GilCell<T>(std::cell::UnsafeCell<T>);
+
+// SAFETY: the cell is only accessed through `with`, which needs a `Python` token (the GIL
+// held; this crate is built for the GIL-ful ABI, abi3), and `with`'s closures run no Python
+// code, so no other access can happen while one is in progress.
+unsafe impl<T: Send> Sync for GilCell<T> {}
+
+impl<T> GilCell<T> {
+    /// `f` must not run Python code (that could re-enter the cell).
+    fn with<R>(&self, _py: Python<'_>, f: impl FnOnce(&mut T) -> R) -> R {
+        // SAFETY: see the `Sync` impl
+        f(unsafe { &mut *self.0.get() })
+    }
 }
 
 /// A workspace and the model it was made for.
@@ -65,16 +91,27 @@ pub struct Snap<'a> {
 }
 
 impl Snap<'_> {
-    /// Resolves a frame argument (name or index), with the robot's cache when it is free.
+    /// Resolves a frame argument (name or index), with the robot's last-name cache.
     pub fn frame(&self, frame: &Bound<'_, PyAny>) -> PyResult<usize> {
-        match self.robot.frame_cache.try_lock() {
-            Ok(mut c) if Arc::ptr_eq(&c.0, &self.model) => frame_arg_cached(&self.model, frame, &mut c.1),
-            Ok(mut c) => {
-                *c = (self.model.clone(), FrameCache::default());
-                frame_arg_cached(&self.model, frame, &mut c.1)
-            }
-            Err(_) => frame_arg(&self.model, frame),
+        let py = frame.py();
+        let model = &self.model;
+        let cached = self.robot.state.with(py, |s| match &s.frame {
+            Some((name, id)) if frame.is(name.bind(py)) && Arc::ptr_eq(&s.model, model) => Some(*id),
+            _ => None,
+        });
+        if let Some(id) = cached {
+            return Ok(id);
         }
+        let id = frame_arg(model, frame)?; // (may run Python code: outside the cell)
+        if let Ok(name) = frame.cast::<PyString>() {
+            let name = name.clone().unbind();
+            self.robot.state.with(py, |s| {
+                if Arc::ptr_eq(&s.model, model) {
+                    s.frame = Some((name, id));
+                }
+            });
+        }
+        Ok(id)
     }
     /// Runs `f` on a workspace for this model: the robot's own one if no other call
     /// holds it (never waits), else a spare one.
@@ -96,20 +133,23 @@ impl Snap<'_> {
 }
 
 impl PyRobot {
-    /// The model snapshot of a call.
+    /// The model snapshot of a call (the GIL is held: every caller is a Python call).
     pub fn snap(&self) -> Snap<'_> {
-        Snap { model: lock(&self.model).clone(), robot: self }
+        Snap { model: self.model(), robot: self }
     }
     /// The current model.
     pub fn model(&self) -> Arc<Model> {
-        lock(&self.model).clone()
+        Python::attach(|py| self.state.with(py, |s| s.model.clone()))
+    }
+    /// `f` of the current model, without a snapshot (`f` must not run Python code).
+    fn with_current<R>(&self, f: impl FnOnce(&Model) -> R) -> R {
+        Python::attach(|py| self.state.with(py, |s| f(&s.model)))
     }
     fn with_model(model: Arc<Model>) -> Self {
         PyRobot {
             work: Mutex::new(Workspace::new(&model)),
             spare: Mutex::new(Vec::new()),
-            frame_cache: Mutex::new((model.clone(), FrameCache::default())),
-            model: Mutex::new(model),
+            state: GilCell(std::cell::UnsafeCell::new(State { model, frame: None })),
             recipe: Mutex::new(None),
         }
     }
@@ -148,7 +188,13 @@ impl PyRobot {
     }
     /// Replaces the model (the workspaces follow on their next use).
     fn set_model(&self, m: Model) {
-        *lock(&self.model) = Arc::new(m);
+        let old = Python::attach(|py| {
+            self.state.with(py, |s| {
+                s.frame = None;
+                std::mem::replace(&mut s.model, Arc::new(m))
+            })
+        });
+        drop(old); // (outside the cell)
     }
 }
 
@@ -200,17 +246,17 @@ impl PyRobot {
     /// Size of the configuration vector q.
     #[getter]
     fn nq(&self) -> usize {
-        self.model().nq
+        self.with_current(|m| m.nq)
     }
     /// Size of the velocity vector v (degrees of freedom).
     #[getter]
     fn nv(&self) -> usize {
-        self.model().nv
+        self.with_current(|m| m.nv)
     }
     /// Whether the robot has a floating base (q[0:7] = position, scalar-first quaternion).
     #[getter]
     fn floating_base(&self) -> bool {
-        self.model().floating_base
+        self.with_current(|m| m.floating_base)
     }
     /// The joints that have coordinates, in q order (a floating base first).
     #[getter]
@@ -230,7 +276,7 @@ impl PyRobot {
     /// Sum of the masses of all links (kg).
     #[getter]
     fn total_mass(&self) -> f64 {
-        self.model().total_mass
+        self.with_current(|m| m.total_mass)
     }
     /// Gravity in the world frame (m/s²). (`gravity(q)` is the gravity vector g(q) of the dynamics.)
     #[getter(gravity_vector)]
