@@ -186,3 +186,13 @@ def test_trajectories_and_controllers_pickle(panda):
     for c in controllers:
         fresh = pickle.loads(pickle.dumps(c))  # both before their first tick: the same state
         assert np.array_equal(fresh.torque(0.3, q, v), c.torque(0.3, q, v)), repr(c)
+
+
+def test_whole_body_controller_pickles():
+    r = opspace.Robot.from_urdf(erd_urdf("solo12"), floating_base=True)
+    q, v = r.neutral(), np.linspace(-0.1, 0.1, r.nv)
+    c = control.whole_body(r, [control.contact(f) for f in ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]],
+                           [control.com_task(goal=r.com(q) + [0.0, 0.0, 0.01])])
+    c2 = pickle.loads(pickle.dumps(c))
+    assert type(c2) is type(c)
+    assert np.array_equal(c2.torque(0.0, q, v), c.torque(0.0, q, v))
