@@ -208,7 +208,7 @@ pub fn solve_into(model: &Model, data: &mut Data, ws: &mut IkWorkspace, frame: u
             best = Some(run);
         }
         // (the clock is read only when a restart would follow)
-        if run.converged || out_of_reach || restarts >= opts.restarts || opts.time_budget.is_some_and(|t| clock.spent(t)) {
+        if run.converged || out_of_reach || restarts >= opts.restarts || opts.cancel.is_set() || opts.time_budget.is_some_and(|t| clock.spent(t)) {
             break;
         }
         model.random_configuration_into(&mut rng, &mut ws.q);
