@@ -104,8 +104,9 @@ fn check_lossless(name: &str, obj: &Bound<'_, PyAny>, np: &Bound<'_, PyModule>) 
 /// one). A 0-d input stays 0-d (numpy's ascontiguousarray would make it (1,));
 /// lossy input is refused ([`check_lossless`]).
 pub fn as_f64_array<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
-        if a.is_c_contiguous() && a.is_exact_instance_of::<numpy::PyUntypedArray>() {
+    // the fast path: an exact ndarray (no subclass such as a masked array) of float64, C order
+    if let Ok(a) = obj.cast_exact::<PyArrayDyn<f64>>() {
+        if a.is_c_contiguous() {
             return Ok(a.clone());
         }
     }
@@ -221,23 +222,23 @@ pub fn run_multi<'py, F>(
 where
     F: Fn(&Model, &mut Data, &[&[f64]], &mut [&mut [f64]]) -> opspace::Result<()> + Sync,
 {
-    let sizes: Vec<usize> = out_shapes.iter().map(|s| s.iter().product()).collect();
     match prepared.batch {
         None => {
             // Fresh outputs, filled with zeros (some algorithms write only non-zero entries).
             let outs: Vec<Bound<'py, PyArrayDyn<f64>>> =
                 out_shapes.iter().map(|s| PyArrayDyn::<f64>::zeros(py, IxDyn(s), false)).collect();
-            // SAFETY: the arrays are C-contiguous; we hold the GIL and the outputs are fresh.
-            const EMPTY: &[f64] = &[];
-            let mut ins: [&[f64]; MAX_ARGS] = [EMPTY; MAX_ARGS];
-            for (k, (a, _)) in prepared.arrays.iter().enumerate() {
-                ins[k] = unsafe { a.as_slice().expect("contiguous") };
+            assert!(outs.len() <= MAX_ARGS, "at most {MAX_ARGS} outputs");
+            let ins = item_inputs(prepared);
+            let mut outs_sl: [&mut [f64]; MAX_ARGS] = Default::default();
+            for (slot, a) in outs_sl.iter_mut().zip(&outs) {
+                // SAFETY: a fresh C-contiguous array that nothing else refers to yet.
+                *slot = unsafe { a.as_slice_mut().expect("contiguous") };
             }
-            let mut outs_sl: Vec<&mut [f64]> = outs.iter().map(|a| unsafe { a.as_slice_mut().expect("contiguous") }).collect();
-            guarded(|| f(model, data, &ins[..prepared.arrays.len()], &mut outs_sl)).py()?;
+            guarded(|| f(model, data, &ins[..prepared.arrays.len()], &mut outs_sl[..outs.len()])).py()?;
             Ok(outs)
         }
         Some(n) => {
+            let sizes: Vec<usize> = out_shapes.iter().map(|s| s.iter().product()).collect();
             let outs: Vec<Bound<'py, PyArrayDyn<f64>>> = out_shapes
                 .iter()
                 .map(|s| {
@@ -347,8 +348,68 @@ pub fn run<'py, F>(
 where
     F: Fn(&Model, &mut Data, &[&[f64]], &mut [f64]) -> opspace::Result<()> + Sync,
 {
+    if prepared.batch.is_none() {
+        // one item with the GIL held: one fresh zeroed array, no batch machinery
+        let out = PyArrayDyn::<f64>::zeros(py, IxDyn(out_shape), false);
+        let ins = item_inputs(prepared);
+        // SAFETY: a fresh C-contiguous array that nothing else refers to yet.
+        let o = unsafe { out.as_slice_mut().expect("contiguous") };
+        guarded(|| f(model, data, &ins[..prepared.arrays.len()], o)).py()?;
+        return Ok(out);
+    }
     let mut v = run_multi(py, model, data, prepared, &[out_shape], |m, d, i, o| f(m, d, i, &mut *o[0]))?;
     Ok(v.pop().expect("one output"))
+}
+
+/// [`run`] for an algorithm that leaves its whole result in the workspace: `f` computes
+/// one item into `data`, `result(data)` is the result (every entry of `out_shape`,
+/// row-major). A single item is copied into a fresh, uninitialised array (no zero fill
+/// before the copy: for Talos, A is 11.5 kB); a batch goes through [`run`].
+pub fn run_copy<'py, F>(
+    py: Python<'py>,
+    model: &Model,
+    data: &mut Data,
+    prepared: &Prepared<'py>,
+    out_shape: &[usize],
+    f: F,
+    result: for<'d> fn(&'d Data) -> &'d [f64],
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+where
+    F: Fn(&Model, &mut Data, &[&[f64]]) -> opspace::Result<()> + Sync,
+{
+    if prepared.batch.is_some() {
+        return run(py, model, data, prepared, out_shape, |m, d, i, o| {
+            f(m, d, i)?;
+            o.copy_from_slice(result(d));
+            Ok(())
+        });
+    }
+    let ins = item_inputs(prepared);
+    guarded(|| f(model, data, &ins[..prepared.arrays.len()])).py()?;
+    let r = result(data);
+    let len: usize = out_shape.iter().product();
+    if r.len() != len {
+        return Err(to_pyerr(&opspace::Error::invalid("internal error (please report)", format!("a result of {} entries for shape {out_shape:?}", r.len())), None));
+    }
+    // SAFETY: a fresh C-contiguous array of `len` f64, written whole through its raw
+    // pointer (no reference to the uninitialised memory is made) before Python sees it.
+    unsafe {
+        let out = PyArrayDyn::<f64>::new(py, IxDyn(out_shape), false);
+        std::ptr::copy_nonoverlapping(r.as_ptr(), out.data(), len);
+        Ok(out)
+    }
+}
+
+/// The inputs of a single (unbatched) call as slices, the first `prepared.arrays.len()` set.
+#[inline]
+fn item_inputs<'a>(prepared: &'a Prepared<'_>) -> [&'a [f64]; MAX_ARGS] {
+    const EMPTY: &[f64] = &[];
+    let mut ins: [&[f64]; MAX_ARGS] = [EMPTY; MAX_ARGS];
+    for (slot, (a, _)) in ins.iter_mut().zip(&prepared.arrays) {
+        // SAFETY: `prepare` made every input a C-contiguous float64 array; we hold the GIL.
+        *slot = unsafe { a.as_slice().expect("contiguous") };
+    }
+    ins
 }
 
 /// [`run`] for a scalar result: a float for single inputs, an (N,) array for batches.
@@ -356,17 +417,17 @@ pub fn run_scalar<'py, F>(py: Python<'py>, model: &Model, data: &mut Data, prepa
 where
     F: Fn(&Model, &mut Data, &[&[f64]]) -> opspace::Result<f64> + Sync,
 {
-    let batch = prepared.batch.is_some();
+    if prepared.batch.is_none() {
+        // one item: the float itself, no 0-d array in between
+        let ins = item_inputs(prepared);
+        let x = guarded(|| f(model, data, &ins[..prepared.arrays.len()])).py()?;
+        return Ok(x.into_pyobject(py)?.into_any());
+    }
     let a = run(py, model, data, prepared, &[], |m, d, i, o| {
         o[0] = f(m, d, i)?;
         Ok(())
     })?;
-    if batch {
-        Ok(a.into_any())
-    } else {
-        let x: f64 = unsafe { a.as_slice()? }[0];
-        Ok(x.into_pyobject(py)?.into_any())
-    }
+    Ok(a.into_any())
 }
 
 /// Remembers the last frame name looked up (holding a reference to the str

@@ -2,7 +2,7 @@
 //! dynamics, Christoffel symbols, energies. Every method takes single inputs
 //! or stacks (N, width), like the kinematics (see `convert.rs`).
 
-use crate::convert::{error_of_class, input, prepare, run, run_scalar, write_row_major};
+use crate::convert::{error_of_class, input, prepare, run, run_copy, run_scalar, write_row_major};
 use crate::robot::PyRobot;
 use numpy::{PyArrayDyn, PyUntypedArrayMethods};
 use opspace::dynamics;
@@ -56,12 +56,8 @@ impl PyRobot {
     fn mass_matrix<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let nv = self.model.nv;
         let p = prepare(&[input("q", q, self.model.nq)])?;
-        run(py, &self.model, &mut self.data, &p, &[nv, nv], |m, d, i, o| {
-            dynamics::crba(m, d, i[0])?;
-            // symmetric: the column-major buffer is also the row-major one
-            o.copy_from_slice(d.dynamics.mass_matrix.as_slice());
-            Ok(())
-        })
+        // symmetric: the column-major buffer is also the row-major one
+        run_copy(py, &self.model, &mut self.data, &p, &[nv, nv], |m, d, i| dynamics::crba(m, d, i[0]), |d| d.dynamics.mass_matrix.as_slice())
     }
 
     /// A(q)⁻¹ (nv, nv), from the sparse LTDL factorization of A.
@@ -79,22 +75,14 @@ impl PyRobot {
     /// The centrifugal and Coriolis vector b(q, q̇) (nv,) (RNEA with q̈ = 0, no gravity).
     fn coriolis_centrifugal<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>, v: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let p = prepare(&[input("q", q, self.model.nq), input("v", v, self.model.nv)])?;
-        run(py, &self.model, &mut self.data, &p, &[self.model.nv], |m, d, i, o| {
-            dynamics::coriolis_centrifugal(m, d, i[0], i[1])?;
-            o.copy_from_slice(d.dynamics.b.as_slice());
-            Ok(())
-        })
+        run_copy(py, &self.model, &mut self.data, &p, &[self.model.nv], |m, d, i| dynamics::coriolis_centrifugal(m, d, i[0], i[1]), |d| d.dynamics.b.as_slice())
     }
 
     /// The gravity vector g(q) (nv,), as in A q̈ + b + g = Γ.
     #[pyo3(name = "gravity")]
     fn gravity_torques<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let p = prepare(&[input("q", q, self.model.nq)])?;
-        run(py, &self.model, &mut self.data, &p, &[self.model.nv], |m, d, i, o| {
-            dynamics::gravity(m, d, i[0])?;
-            o.copy_from_slice(d.dynamics.g.as_slice());
-            Ok(())
-        })
+        run_copy(py, &self.model, &mut self.data, &p, &[self.model.nv], |m, d, i| dynamics::gravity(m, d, i[0]), |d| d.dynamics.g.as_slice())
     }
 
     /// Inverse dynamics Γ = A q̈ + b + g − Σ Jᵀ f_ext (RNEA). `f_ext`: optional
@@ -113,21 +101,13 @@ impl PyRobot {
         match f_ext {
             None => {
                 let p = prepare(&[input("q", q, nq), input("v", v, nv), input("a", a, nv)])?;
-                run(py, &self.model, &mut self.data, &p, &[nv], |m, d, i, o| {
-                    dynamics::rnea(m, d, i[0], i[1], i[2], None)?;
-                    o.copy_from_slice(d.dynamics.tau.as_slice());
-                    Ok(())
-                })
+                run_copy(py, &self.model, &mut self.data, &p, &[nv], |m, d, i| dynamics::rnea(m, d, i[0], i[1], i[2], None), |d| d.dynamics.tau.as_slice())
             }
             Some(f) => {
                 let flat = fext_arg(&self.model, f)?;
                 let nb6 = self.model.nbodies() * 6;
                 let p = prepare(&[input("q", q, nq), input("v", v, nv), input("a", a, nv), input("f_ext", &flat, nb6)])?;
-                run(py, &self.model, &mut self.data, &p, &[nv], |m, d, i, o| {
-                    dynamics::rnea(m, d, i[0], i[1], i[2], Some(&forces(i[3])))?;
-                    o.copy_from_slice(d.dynamics.tau.as_slice());
-                    Ok(())
-                })
+                run_copy(py, &self.model, &mut self.data, &p, &[nv], |m, d, i| dynamics::rnea(m, d, i[0], i[1], i[2], Some(&forces(i[3]))), |d| d.dynamics.tau.as_slice())
             }
         }
     }
@@ -147,21 +127,13 @@ impl PyRobot {
         match f_ext {
             None => {
                 let p = prepare(&[input("q", q, nq), input("v", v, nv), input("tau", tau, nv)])?;
-                run(py, &self.model, &mut self.data, &p, &[nv], |m, d, i, o| {
-                    dynamics::aba(m, d, i[0], i[1], i[2], None)?;
-                    o.copy_from_slice(d.dynamics.ddq.as_slice());
-                    Ok(())
-                })
+                run_copy(py, &self.model, &mut self.data, &p, &[nv], |m, d, i| dynamics::aba(m, d, i[0], i[1], i[2], None), |d| d.dynamics.ddq.as_slice())
             }
             Some(f) => {
                 let flat = fext_arg(&self.model, f)?;
                 let nb6 = self.model.nbodies() * 6;
                 let p = prepare(&[input("q", q, nq), input("v", v, nv), input("tau", tau, nv), input("f_ext", &flat, nb6)])?;
-                run(py, &self.model, &mut self.data, &p, &[nv], |m, d, i, o| {
-                    dynamics::aba(m, d, i[0], i[1], i[2], Some(&forces(i[3])))?;
-                    o.copy_from_slice(d.dynamics.ddq.as_slice());
-                    Ok(())
-                })
+                run_copy(py, &self.model, &mut self.data, &p, &[nv], |m, d, i| dynamics::aba(m, d, i[0], i[1], i[2], Some(&forces(i[3]))), |d| d.dynamics.ddq.as_slice())
             }
         }
     }
