@@ -19,38 +19,16 @@ quantities compared in `check` are those that do not involve them).
 """
 
 import os
-import xml.etree.ElementTree as ET
 
 import numpy as np
 
 
 def compile_urdf(urdf, floating_name, task_link, dt=1e-3):
-    """(MjModel, MJCF text) of `urdf` as described in the module's docstring."""
-    import mujoco
+    """(MjModel, MJCF text) of `urdf` as described in the module's docstring (the harness's
+    `mujoco_model`, python/opspace/bench.py, which the Python simulator rows use too)."""
+    from _harness import harness
 
-    root = ET.parse(urdf).getroot()
-    for link in root.findall("link"):
-        for tag in ("visual", "collision"):
-            for e in link.findall(tag):
-                link.remove(e)
-    spec = mujoco.MjSpec.from_string(ET.tostring(root, encoding="unicode"))
-    spec.compiler.fusestatic = True
-    spec.compiler.discardvisual = True
-    spec.option.timestep = dt
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
-    body = spec.body(task_link)
-    if body is None:
-        raise ValueError(f"{urdf}: no link {task_link!r} for the task site")
-    body.add_site(name="task")
-    if floating_name is not None:
-        spec.worldbody.first_body().add_freejoint(name=floating_name)
-    for eq in list(spec.equalities):
-        spec.delete(eq)
-    for j in spec.joints:
-        for attr in ("damping", "frictionloss"):  # a scalar or (MuJoCo 4) a vector
-            setattr(j, attr, np.zeros_like(np.asarray(getattr(j, attr), dtype=float)) if np.ndim(getattr(j, attr)) else 0.0)
-    m = spec.compile()
-    return m, spec.to_xml()
+    return harness.mujoco_model(urdf, floating_name, task_link, dt)
 
 
 def _quat_to_matrix(w, x, y, z):

@@ -45,16 +45,17 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import numpy as np  # noqa: E402
 
+from _harness import harness as H  # noqa: E402  (python/opspace/bench.py: the Python rows)
+from _harness import opspace  # noqa: E402  (the opspace the harness runs)
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 CPP_DIR = os.path.join(HERE, "pinocchio_cpp")
 CPP_BUILD = os.path.join(CPP_DIR, "build")
 
-# Robot, URDF (relative to example-robot-data's robots/), free-flyer root, task frame.
-ROBOTS = {
-    "panda": ("panda_description/urdf/panda.urdf", False, "panda_hand_tcp"),
-    "talos": ("talos_data/robots/talos_reduced.urdf", True, "arm_left_7_link"),
-}
+# Robot, URDF (relative to example-robot-data's robots/), free-flyer root, task frame: the
+# harness's (python/opspace/bench.py), which the Python rows share.
+ROBOTS = H.ROBOTS
 OPS = ["fk", "fk_jac", "rnea", "crba", "aba", "gravity", "lambda", "step"]
 OP_LABEL = {
     "fk": "forward kinematics",
@@ -85,7 +86,7 @@ ISSUE_REF = {
     ("talos", "crba"): 4.1,
     ("talos", "aba"): 10.9,
 }
-NSTATES = 64
+NSTATES = H.NSTATES
 
 
 def log(*a):
@@ -93,15 +94,10 @@ def log(*a):
 
 
 def erd_robots_dir():
-    for key in ("purelib", "platlib"):
-        d = os.path.join(sysconfig.get_paths()[key], "cmeel.prefix", "share", "example-robot-data", "robots")
-        if os.path.isdir(d):
-            return d
-    for p in sys.path:
-        d = os.path.join(p, "cmeel.prefix", "share", "example-robot-data", "robots")
-        if os.path.isdir(d):
-            return d
-    sys.exit("example-robot-data is not installed (pip install example-robot-data)")
+    d = H.erd_robots_dir()
+    if d is None:
+        sys.exit("example-robot-data is not installed (pip install example-robot-data)")
+    return d
 
 
 # ---------------------------------------------------------------- builds
@@ -159,66 +155,6 @@ def build_rust():
 
 
 # ---------------------------------------------------------------- states
-
-
-def pin_model(urdf, free_flyer):
-    import pinocchio as pin
-
-    return pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer()) if free_flyer else pin.buildModelFromUrdf(urdf)
-
-
-def pin_states(model, n, seed=0):
-    """n states in Pinocchio's layout: q uniform within finite limits (a free-flyer: position
-    in [-1, 1]^3, a uniform random unit quaternion; an unbounded revolute: angle in [-pi, pi]),
-    v, a, tau uniform in [-1, 1]."""
-    rng = np.random.default_rng(seed)
-    Q, V, A, T = [], [], [], []
-    for _ in range(n):
-        q = np.zeros(model.nq)
-        for j in model.joints[1:]:
-            i, sn = j.idx_q, j.shortname()
-            if "FreeFlyer" in sn:
-                q[i : i + 3] = rng.uniform(-1, 1, 3)
-                x = rng.normal(size=4)
-                q[i + 3 : i + 7] = x / np.linalg.norm(x)  # (x, y, z, w)
-            elif "RUB" in sn:
-                a = rng.uniform(-np.pi, np.pi)
-                q[i : i + 2] = [np.cos(a), np.sin(a)]
-            else:
-                for k in range(j.nq):
-                    lo, hi = model.lowerPositionLimit[i + k], model.upperPositionLimit[i + k]
-                    if not (np.isfinite(lo) and np.isfinite(hi)) or hi <= lo:
-                        lo, hi = -np.pi, np.pi
-                    q[i + k] = rng.uniform(lo, hi)
-        Q.append(q)
-        V.append(rng.uniform(-1, 1, model.nv))
-        A.append(rng.uniform(-1, 1, model.nv))
-        T.append(rng.uniform(-1, 1, model.nv))
-    return Q, V, A, T
-
-
-def to_opspace(model, desc, Q, V, A, T):
-    """Pinocchio-layout states to opspace's, joint by joint by name (opspace: scalar-first
-    quaternion, continuous joints one angle)."""
-    pj = {model.names[i]: model.joints[i] for i in range(1, model.njoints)}
-    out = ([], [], [], [])
-    for q, v, a, t in zip(Q, V, A, T):
-        qo, vo, ao, to = [], [], [], []
-        for jd in desc["joints"]:
-            j = pj[jd["name"]]
-            qs, vs = q[j.idx_q : j.idx_q + j.nq], slice(j.idx_v, j.idx_v + j.nv)
-            if jd["kind"] == "floating":
-                qo += list(qs[:3]) + [qs[6], qs[3], qs[4], qs[5]]
-            elif jd["kind"] == "continuous":
-                qo.append(float(np.arctan2(qs[1], qs[0])))
-            else:
-                qo += list(qs)
-            vo += list(v[vs])
-            ao += list(a[vs])
-            to += list(t[vs])
-        for lst, x in zip(out, (qo, vo, ao, to)):
-            lst.append(np.array(x))
-    return out
 
 
 def write_states(path, Q, V, A, T):
@@ -322,248 +258,6 @@ def instruction_counts(impls, robots_args, n=2000):
 # ---------------------------------------------------------------- Python level
 
 
-def _block(fn, args_list):
-    t0 = time.perf_counter_ns()
-    for a in args_list:
-        fn(*a)
-    return (time.perf_counter_ns() - t0) / len(args_list)
-
-
-def py_pair(fa, aa, fb, ab, reps=101, block_s=0.0005):
-    """Per-call times (ns) of fa(*aa[i]) and fb(*ab[i]), measured in alternating blocks
-    (A B, then B A, ...) of about `block_s` seconds, their 20th percentiles over reps; and the
-    ratio A/B of each pair of adjacent blocks: its median and quartiles (a preempted block
-    gives a pair ratio far off in either direction: min and max say nothing). Short blocks, because on
-    a loaded machine a block that the scheduler preempts is an outlier: most adjacent pairs of
-    short blocks run unpreempted, so the median pair ratio and the low quantile of the times
-    are stable where medians of long blocks are not. Each function gets its own number of
-    calls per block, so that both blocks of a pair last about as long."""
-    # Blocks of the same duration for both (a longer block is likelier to be preempted):
-    # each function's own count of calls, cycling through its states.
-    def calls(f, args):
-        per = _block(f, args)  # warm-up + calibration
-        n = max(1, int(block_s * 1e9 / max(per, 1.0)))
-        return [args[i % len(args)] for i in range(n)]
-
-    la, lb = calls(fa, aa), calls(fb, ab)
-    ta, tb = [], []
-    for r in range(reps):
-        if r % 2 == 0:
-            ta.append(_block(fa, la))
-            tb.append(_block(fb, lb))
-        else:
-            tb.append(_block(fb, lb))
-            ta.append(_block(fa, la))
-    r = sorted(a / b for a, b in zip(ta, tb))
-    q = lambda x, p: sorted(x)[int(p * (len(x) - 1) + 0.5)]  # noqa: E731
-    return q(ta, 0.2), q(tb, 0.2), (statistics.median(r), q(r, 0.25), q(r, 0.75))
-
-
-def python_level(robots_states, reps, batch_n=10000):
-    """Returns rows: (robot, label, opspace ns, pin ns, note), the batch rows and the tick row."""
-    import pinocchio as pin
-    import opspace
-
-    rows, batch_rows, tick_rows = [], [], []
-    LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    for robot, (urdf, ff, frame, pst, ost) in robots_states.items():
-        m = pin_model(urdf, ff)
-        d = m.createData()
-        fid = m.getFrameId(frame)
-        rb = opspace.Robot.from_urdf(urdf, floating_base=ff)
-        Qp, Vp, Ap, Tp = pst
-        Qo, Vo, Ao, To = ost
-        has_dyn = hasattr(rb, "mass_matrix")
-
-        def pin_pose(q):
-            pin.forwardKinematics(m, d, q)
-            return pin.updateFramePlacement(m, d, fid).homogeneous
-
-        cases = [
-            ("frame pose (4×4)", rb.frame_pose, [(q, frame) for q in Qo], pin_pose, [(q,) for q in Qp],
-             "pin: forwardKinematics + updateFramePlacement + .homogeneous"),
-            ("frame Jacobian", rb.jacobian, [(q, frame) for q in Qo],
-             lambda q: pin.computeFrameJacobian(m, d, q, fid, LWA), [(q,) for q in Qp],
-             "pin: computeFrameJacobian(LOCAL_WORLD_ALIGNED)"),
-        ]
-        if has_dyn:
-            cases += [
-                ("mass matrix", rb.mass_matrix, [(q,) for q in Qo], lambda q: pin.crba(m, d, q), [(q,) for q in Qp],
-                 "pin: crba, upper triangle only (not symmetrised)"),
-                ("inverse dynamics", rb.inverse_dynamics, list(zip(Qo, Vo, Ao)), lambda q, v, a: pin.rnea(m, d, q, v, a),
-                 list(zip(Qp, Vp, Ap)), "pin: rnea"),
-                ("forward dynamics", rb.forward_dynamics, list(zip(Qo, Vo, To)), lambda q, v, t: pin.aba(m, d, q, v, t),
-                 list(zip(Qp, Vp, Tp)), "pin: aba"),
-                ("gravity g(q)", rb.gravity, [(q,) for q in Qo], lambda q: pin.computeGeneralizedGravity(m, d, q),
-                 [(q,) for q in Qp], "pin: computeGeneralizedGravity"),
-            ]
-        for label, fa, aa, fb, ab, note in cases:
-            ta, tb, rr = py_pair(fa, aa, fb, ab, reps=reps)
-            rows.append((robot, label, ta, tb, rr, note))
-
-        # batch of 10,000 states vs a Python loop
-        rng = np.random.default_rng(1)
-        idx = rng.integers(0, len(Qo), batch_n)
-        QB = np.array([Qo[i] for i in idx])
-        QBp = [Qp[i] for i in idx]
-        QBo = [Qo[i] for i in idx]
-        batch_cases = [("frame Jacobian", lambda: rb.jacobian(QB, frame), lambda: [rb.jacobian(q, frame) for q in QBo],
-                        lambda: [pin.computeFrameJacobian(m, d, q, fid, LWA) for q in QBp])]
-        if has_dyn:
-            batch_cases.append(("mass matrix", lambda: rb.mass_matrix(QB), lambda: [rb.mass_matrix(q) for q in QBo],
-                                lambda: [pin.crba(m, d, q) for q in QBp]))
-        for label, fbatch, floop, fpin in batch_cases:
-            tb_, tl_, tp_ = [], [], []
-            for r in range(min(7, max(3, reps // 3))):
-                for f, acc in ((fbatch, tb_), (floop, tl_), (fpin, tp_)) if r % 2 == 0 else ((fpin, tp_), (floop, tl_), (fbatch, tb_)):
-                    t0 = time.perf_counter_ns()
-                    f()
-                    acc.append((time.perf_counter_ns() - t0) / batch_n)
-            batch_rows.append((robot, label, statistics.median(tb_), statistics.median(tl_), statistics.median(tp_)))
-
-        # one operational-space control tick (Panda only: the issue's target)
-        if robot == "panda":
-            tick_rows += control_tick(urdf, m, d, fid, rb, frame, pst, ost, reps)
-    return rows, batch_rows, tick_rows
-
-
-def control_tick(urdf, m, d, fid, rb, frame, pst, ost, reps):
-    """One operational-space control tick: Λ, μ, p, J̄, N of the frame's 6-D task and the
-    torque Γ = Jᵀ(Λ F* + μ + p) + Nᵀ Γ0 (F* = −kp e − kv ẋ on position and direction-cosine
-    error; a posture Γ0 = A q̈0 + b + g, q̈0 = −kq (q − q0) − dq q̇, in the nullspace: the law
-    of opspace's built-in operational-space controller). pin + numpy against opspace
-    (+ numpy for the same torque assembly), and against the built-in controller's single
-    call, on the same states; the torques are compared."""
-    import pinocchio as pin
-
-    LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    nv = m.nv
-    kp, kv, kq, dq = 100.0, 20.0, 10.0, 2.0
-    xd = np.array([0.4, 0.1, 0.5])
-    Rd = np.eye(3)
-    Qp, Vp, _, _ = pst
-    Qo, Vo, _, _ = ost
-    q0p, q0o = Qp[0].copy(), Qo[0].copy()
-    eye = np.eye(nv)
-    zero = np.zeros(nv)
-
-    il = np.tril_indices(nv, -1)
-
-    def torque(x, R, xdot, Lam, mu, p, J, N, G0):
-        # δφ = −½ Σ r_i × r_di (the notes' direction-cosine error) = −½ vee(R_d Rᵀ − R R_dᵀ)
-        W = Rd @ R.T
-        dphi = -0.5 * np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]])
-        err = np.concatenate((x - xd, dphi))
-        F = Lam @ (-kp * err - kv * xdot) + mu + p
-        return J.T @ F + N.T @ G0
-
-    def qdd0(q, v, q0):
-        # posture acceleration (the Panda's coordinates are all revolute or prismatic)
-        return -kq * (q - q0) - dq * v
-
-    def pin_tick(q, v):
-        Minv = pin.computeMinverse(m, d, q)  # upper triangle
-        Minv[il] = Minv.T[il]
-        nle = pin.nonLinearEffects(m, d, q, v)
-        g = pin.computeGeneralizedGravity(m, d, q)
-        J = pin.computeFrameJacobian(m, d, q, fid, LWA)
-        pin.forwardKinematics(m, d, q, v, zero)
-        X = pin.updateFramePlacement(m, d, fid)
-        xdot = pin.getFrameVelocity(m, d, fid, LWA).vector
-        h = pin.getFrameClassicalAcceleration(m, d, fid, LWA).vector
-        MJt = Minv @ J.T
-        Lam = np.linalg.inv(J @ MJt)
-        Jbar = MJt @ Lam
-        mu = Jbar.T @ (nle - g) - Lam @ h
-        p = Jbar.T @ g
-        N = eye - Jbar @ J
-        G0 = pin.rnea(m, d, q, v, qdd0(q, v, q0p))  # Γ0 = A q̈0 + b + g
-        return torque(X.translation, X.rotation, xdot, Lam, mu, p, J, N, G0)
-
-    rows = []
-    if hasattr(rb, "opspace_dynamics"):
-
-        def ops_tick(q, v):
-            od = rb.opspace_dynamics(q, v, frame)
-            T = rb.frame_pose(q, frame)
-            J = rb.jacobian(q, frame)
-            xdot = rb.frame_velocity(q, v, frame)
-            G0 = rb.inverse_dynamics(q, v, qdd0(q, v, q0o))
-            return torque(T[:3, 3], T[:3, :3], xdot, od.Lambda, od.mu, od.p, J, od.N, G0)
-
-        # the two ticks agree (same physics, both layouts are the same for the Panda)
-        a, b = ops_tick(Qo[1], Vo[1]), pin_tick(Qp[1], Vp[1])
-        agree = float(np.max(np.abs(a - b)) / (1 + np.max(np.abs(b))))
-        ta, tb, rr = py_pair(ops_tick, list(zip(Qo, Vo)), pin_tick, list(zip(Qp, Vp)), reps=reps)
-        rows.append(("panda", "control tick: opspace_dynamics + numpy", ta, tb, rr,
-                     "pin: computeMinverse, nonLinearEffects, computeGeneralizedGravity, computeFrameJacobian, FK with v, frame pose, velocity, J̇q̇, rnea (posture) + numpy Λ = inv(J A⁻¹ Jᵀ), J̄, μ, p, N, Γ; "
-                     f"opspace: opspace_dynamics, frame_pose, jacobian, frame_velocity, inverse_dynamics + the same numpy Γ; max rel. difference of Γ {agree:.0e}"))
-    else:
-        rows.append(("panda", "control tick: opspace_dynamics + numpy", None, py_pair(pin_tick, list(zip(Qp, Vp)), pin_tick, list(zip(Qp, Vp)), reps=reps)[0], None,
-                     "opspace_dynamics not bound in this build"))
-    try:
-        from opspace import control
-    except ImportError:
-        control = None
-    if control is not None and hasattr(control, "operational_space"):
-        # The whole tick in Rust behind one Python call: the built-in operational-space
-        # controller, the same goal, gains and posture (Γ = Jᵀ(Λ̂F* + μ̂ + p̂) + NᵀΓ0).
-        c = control.operational_space(
-            rb,
-            [control.task(frame, rows=[0, 1, 2], orientation="direction_cosines", goal=xd, orientation_goal=Rd, kp=kp, kv=kv)],
-            posture=control.posture(q=q0o, kp=kq, kv=dq),
-        )
-        ta, tb, rr = py_pair(lambda q, v: c.torque(0.0, q, v), list(zip(Qo, Vo)), pin_tick, list(zip(Qp, Vp)), reps=reps)
-        a, b = c.torque(0.0, Qo[1], Vo[1]), pin_tick(Qp[1], Vp[1])
-        diff = float(np.max(np.abs(a - b)) / (1 + np.max(np.abs(b))))
-        rows.append(("panda", "control tick: built-in Rust controller", ta, tb, rr,
-                     "opspace: control.operational_space(...).torque(t, q, v), one call; pin: the pin + numpy tick above; "
-                     f"max rel. difference of Γ from the pin tick {diff:.0e}"))
-        rows += simulator_rows(urdf, rb, c, frame, Qo[1])
-    return rows
-
-
-def simulator_rows(urdf, rb, c, frame, q0, steps=100):
-    """The simulator in closed loop with the built-in controller `c`, per 1 ms step:
-    opspace.sim.simulate (semi-implicit Euler, and RK4) against a Python loop of MuJoCo's
-    mj_step (Euler) with the same controller call c.torque(t, qpos, qvel) on the same URDF
-    compiled by MuJoCo (mujoco_peer). The label carries the real-time factor of opspace."""
-    try:
-        import mujoco
-
-        import mujoco_peer
-    except ImportError:
-        return []
-    from opspace import sim
-
-    mjm, _ = mujoco_peer.compile_urdf(urdf, None, frame)
-    names = [mujoco.mj_id2name(mjm, mujoco.mjtObj.mjOBJ_JOINT, i) for i in range(mjm.njnt)]
-    if mjm.nq != rb.nq or mjm.nv != rb.nv:
-        return []
-    mjd = mujoco.MjData(mjm)
-    dt = 1e-3
-
-    def mj_run():
-        mjd.qpos[:] = q0
-        mjd.qvel[:] = 0.0
-        mjd.time = 0.0
-        for _ in range(steps):
-            mjd.qfrc_applied[:] = c.torque(mjd.time, mjd.qpos, mjd.qvel)
-            mujoco.mj_step(mjm, mjd)
-
-    rows = []
-    for integ in ("euler", "rk4"):
-        def ops_run(integ=integ):
-            sim.simulate(rb, c, q0=q0, duration=steps * dt, dt=dt, integrator=integ)
-
-        ta, tb, rr = py_pair(ops_run, [()], mj_run, [()], reps=31)
-        rows.append(("panda", f"simulator step, OSC in the loop ({integ}), per step", ta / steps, tb / steps, rr,
-                     f"opspace: sim.simulate({steps} steps of 1 ms, {integ}): real-time factor {dt * 1e9 * steps / ta:.0f}; "
-                     "MuJoCo: Python loop of c.torque(t, qpos, qvel) + mj_step (Euler) on the same URDF "
-                     f"(joints {', '.join(names[:2])}, ...); ratio opspace / MuJoCo"))
-    return rows
-
-
 # ---------------------------------------------------------------- report
 
 
@@ -660,78 +354,79 @@ def report(info, flags, times, conv, instr, py_rows, batch_rows, tick_rows, roun
              "joints; task frame panda_hand_tcp) and Talos (talos_reduced.urdf with a free-flyer, nq = 39, "
              "nv = 38; task frame arm_left_7_link).\n")
 
-    L.append("## Rust core vs Pinocchio C++ (µs per call, median)\n")
-    hdr = ("| robot | operation | opspace Rust | Pinocchio hdr | Pinocchio lib | ratio opspace/Pinocchio | MuJoCo | "
-           "ratio opspace/MuJoCo | issue's Pinocchio ref |")
-    if instr:
-        hdr += " instr. opspace | instr. Pinocchio | instr. ratio | instr. MuJoCo | instr. ratio MuJoCo |"
-    L.append(hdr)
-    L.append("|" + "---|" * (hdr.count("|") - 1))
-    slower = []
-    for robot in times:
-        for op in OPS:
-            t = times[robot].get(op, {})
-            med = {k: statistics.median(v) for k, v in t.items()}
-            pins = [med[k] for k in ("pin_hdr", "pin_lib") if k in med]
-            best = min(pins) if pins else None
-            ref = ISSUE_REF.get((robot, op))
-            label = OP_LABEL[op]
-            c = conv.get(robot, {}).get(op, {})
-            if c:
-                convs = sorted({x for v in c.values() for x in v})
-                label += f" (Pinocchio {'/'.join(convs)} conv.)"
-            # the ratio of each round (its runs were next to each other in time), then their median
-            rr = round_ratios(t, "rust", PIN_IMPLS)
-            rm = round_ratios(t, "rust", ("mujoco",))
-            rcell, mcell = ratio_cell(rr), ratio_cell(rm)
-            if rr and statistics.median(rr) > 1.0:
-                slower.append((robot, OP_LABEL[op], statistics.median(rr)))
-            row = (f"| {robot} | {label} | {us(med.get('rust'))} | {us(med.get('pin_hdr'))} | {us(med.get('pin_lib'))} | "
-                   f"{rcell} | {us(med.get('mujoco'))} | {mcell} | {ref if ref else ''} |")
-            if instr:
-                ic = instr.get(robot, {}).get(op, {})
-                ipin = min([ic[k] for k in ("pin_hdr", "pin_lib") if k in ic], default=None)
-                ir, imj = ic.get("rust"), ic.get("mujoco")
-                row += (f" {'' if ir is None else f'{ir:.0f}'} | {'' if ipin is None else f'{ipin:.0f}'} | {ratio(ir, ipin)} |"
-                        f" {'' if imj is None else f'{imj:.0f}'} | {ratio(ir, imj)} |")
-            L.append(row)
-    L.append("")
-    L.append("Operations: *forward kinematics* = every body's world pose; *FK + frame Jacobian* = the 6 × nv "
-             "Jacobian of the task frame's origin in world axes from q (Pinocchio: computeFrameJacobian with "
-             "LOCAL_WORLD_ALIGNED, which runs its own forward pass over the frame's support only); *CRBA* = "
-             "A(q) full and symmetric (Pinocchio's upper triangle copied down); *Λ route* = Λ of the task "
-             "frame from q (Pinocchio: computeMinverse + computeFrameJacobian + J A⁻¹ Jᵀ + Cholesky + Λ "
-             "from it; opspace: CRBA + sparse LTDL factor + frame Jacobian + lambda_inverse, "
-             "Λ⁻¹ = (J L⁻¹) D⁻¹ (J L⁻¹)ᵀ, + invert_lambda, 6 × 6 Cholesky and Λ). Pinocchio's CRBA and ABA are timed in both its LOCAL and WORLD conventions "
-             "and the faster is used. The ratio is the median over rounds of each round's ratio (opspace / the "
-             "faster Pinocchio build of that round), with the range over rounds in brackets: a range that "
-             "straddles 1 means the two are not distinguishable on this machine. Instruction counts "
-             "(callgrind, per call, load-independent) count a `rep stosb` memset once per byte, which "
-             "inflates opspace's CRBA (it zeroes A each call).\n")
-    L.append("MuJoCo column (benchmarks/mujoco_c/bench.c, the `mujoco` wheel's libmujoco, "
-             f"MuJoCo {info.get('mujoco', '?')}): the same URDF compiled by MuJoCo's URDF parser (meshes dropped, static "
-             "bodies fused, a site at the task frame, a free joint for Talos; no damping, friction loss or "
-             "equality constraint, as in the other two), the same states (a free joint's linear velocity "
-             "rotated to world axes); its joint-joint block of A is checked against Pinocchio's before timing. "
-             "Each row runs the pipeline stages its quantity needs from q: *FK* mj_kinematics; *FK + frame "
-             "Jacobian* + mj_comPos + mj_jacSite; *RNEA* mj_kinematics, mj_comPos, mj_comVel, mj_rne(q̈); "
-             "*CRBA* mj_kinematics, mj_comPos, mj_crb, mj_fullM; *ABA* (q̈ from Γ, MuJoCo's way: CRBA, "
-             "mj_factorM, mj_rne bias, mj_solveM); *gravity* mj_rne at q̇ = 0; *Λ route* CRBA, "
-             "mj_factorM, mj_jacSite, mj_solveM2 (Y = D^-½ L^-ᵀ Jᵀ), Λ⁻¹ = YᵀY, mju_cholFactor, Λ; "
-             "*simulator step* qfrc_applied = Γ, mj_step (1 ms, Euler), against opspace's Simulator::step "
-             "(semi-implicit Euler over ABA, a constant-Γ controller; Pinocchio has no simulator).\n")
-    if slower:
-        L.append("Rows where opspace's median ratio is above 1: " + "; ".join(f"{r} {o} ({x:.2f})" for r, o, x in slower)
-                 + ". See benchmarks/PROFILE.md for where the time goes.\n")
-    else:
-        L.append("opspace's median ratio is at or below 1 on every row.\n")
+    if times:  # (none with --python-only)
+        L.append("## Rust core vs Pinocchio C++ (µs per call, median)\n")
+        hdr = ("| robot | operation | opspace Rust | Pinocchio hdr | Pinocchio lib | ratio opspace/Pinocchio | MuJoCo | "
+               "ratio opspace/MuJoCo | issue's Pinocchio ref |")
+        if instr:
+            hdr += " instr. opspace | instr. Pinocchio | instr. ratio | instr. MuJoCo | instr. ratio MuJoCo |"
+        L.append(hdr)
+        L.append("|" + "---|" * (hdr.count("|") - 1))
+        slower = []
+        for robot in times:
+            for op in OPS:
+                t = times[robot].get(op, {})
+                med = {k: statistics.median(v) for k, v in t.items()}
+                pins = [med[k] for k in ("pin_hdr", "pin_lib") if k in med]
+                best = min(pins) if pins else None
+                ref = ISSUE_REF.get((robot, op))
+                label = OP_LABEL[op]
+                c = conv.get(robot, {}).get(op, {})
+                if c:
+                    convs = sorted({x for v in c.values() for x in v})
+                    label += f" (Pinocchio {'/'.join(convs)} conv.)"
+                # the ratio of each round (its runs were next to each other in time), then their median
+                rr = round_ratios(t, "rust", PIN_IMPLS)
+                rm = round_ratios(t, "rust", ("mujoco",))
+                rcell, mcell = ratio_cell(rr), ratio_cell(rm)
+                if rr and statistics.median(rr) > 1.0:
+                    slower.append((robot, OP_LABEL[op], statistics.median(rr)))
+                row = (f"| {robot} | {label} | {us(med.get('rust'))} | {us(med.get('pin_hdr'))} | {us(med.get('pin_lib'))} | "
+                       f"{rcell} | {us(med.get('mujoco'))} | {mcell} | {ref if ref else ''} |")
+                if instr:
+                    ic = instr.get(robot, {}).get(op, {})
+                    ipin = min([ic[k] for k in ("pin_hdr", "pin_lib") if k in ic], default=None)
+                    ir, imj = ic.get("rust"), ic.get("mujoco")
+                    row += (f" {'' if ir is None else f'{ir:.0f}'} | {'' if ipin is None else f'{ipin:.0f}'} | {ratio(ir, ipin)} |"
+                            f" {'' if imj is None else f'{imj:.0f}'} | {ratio(ir, imj)} |")
+                L.append(row)
+        L.append("")
+        L.append("Operations: *forward kinematics* = every body's world pose; *FK + frame Jacobian* = the 6 × nv "
+                 "Jacobian of the task frame's origin in world axes from q (Pinocchio: computeFrameJacobian with "
+                 "LOCAL_WORLD_ALIGNED, which runs its own forward pass over the frame's support only); *CRBA* = "
+                 "A(q) full and symmetric (Pinocchio's upper triangle copied down); *Λ route* = Λ of the task "
+                 "frame from q (Pinocchio: computeMinverse + computeFrameJacobian + J A⁻¹ Jᵀ + Cholesky + Λ "
+                 "from it; opspace: CRBA + sparse LTDL factor + frame Jacobian + lambda_inverse, "
+                 "Λ⁻¹ = (J L⁻¹) D⁻¹ (J L⁻¹)ᵀ, + invert_lambda, 6 × 6 Cholesky and Λ). Pinocchio's CRBA and ABA are timed in both its LOCAL and WORLD conventions "
+                 "and the faster is used. The ratio is the median over rounds of each round's ratio (opspace / the "
+                 "faster Pinocchio build of that round), with the range over rounds in brackets: a range that "
+                 "straddles 1 means the two are not distinguishable on this machine. Instruction counts "
+                 "(callgrind, per call, load-independent) count a `rep stosb` memset once per byte, which "
+                 "inflates opspace's CRBA (it zeroes A each call).\n")
+        L.append("MuJoCo column (benchmarks/mujoco_c/bench.c, the `mujoco` wheel's libmujoco, "
+                 f"MuJoCo {info.get('mujoco', '?')}): the same URDF compiled by MuJoCo's URDF parser (meshes dropped, static "
+                 "bodies fused, a site at the task frame, a free joint for Talos; no damping, friction loss or "
+                 "equality constraint, as in the other two), the same states (a free joint's linear velocity "
+                 "rotated to world axes); its joint-joint block of A is checked against Pinocchio's before timing. "
+                 "Each row runs the pipeline stages its quantity needs from q: *FK* mj_kinematics; *FK + frame "
+                 "Jacobian* + mj_comPos + mj_jacSite; *RNEA* mj_kinematics, mj_comPos, mj_comVel, mj_rne(q̈); "
+                 "*CRBA* mj_kinematics, mj_comPos, mj_crb, mj_fullM; *ABA* (q̈ from Γ, MuJoCo's way: CRBA, "
+                 "mj_factorM, mj_rne bias, mj_solveM); *gravity* mj_rne at q̇ = 0; *Λ route* CRBA, "
+                 "mj_factorM, mj_jacSite, mj_solveM2 (Y = D^-½ L^-ᵀ Jᵀ), Λ⁻¹ = YᵀY, mju_cholFactor, Λ; "
+                 "*simulator step* qfrc_applied = Γ, mj_step (1 ms, Euler), against opspace's Simulator::step "
+                 "(semi-implicit Euler over ABA, a constant-Γ controller; Pinocchio has no simulator).\n")
+        if slower:
+            L.append("Rows where opspace's median ratio is above 1: " + "; ".join(f"{r} {o} ({x:.2f})" for r, o, x in slower)
+                     + ". See benchmarks/PROFILE.md for where the time goes.\n")
+        else:
+            L.append("opspace's median ratio is at or below 1 on every row.\n")
 
     if py_rows:
         L.append("## Python API, per call (µs: 20th percentile over alternating blocks of ~0.5 ms)\n")
         L.append("Ratio: median over adjacent block pairs (their quartiles in brackets).\n")
         L.append("| robot | call | opspace | pin | ratio opspace/pin | what pin runs |")
         L.append("|---|---|---|---|---|---|")
-        for robot, label, ta, tb, rr, note in py_rows + tick_rows:
+        for robot, label, ta, tb, rr, note, _ in py_rows + tick_rows:
             rc = f"**{rr[0]:.2f}** ({rr[1]:.2f}–{rr[2]:.2f})" if rr else "—"
             L.append(f"| {robot} | {label} | {us(ta)} | {us(tb)} | {rc} | {note} |")
         L.append("")
@@ -828,6 +523,7 @@ def main():
     ap.add_argument("--robots", default="panda,talos")
     ap.add_argument("--skip-cpp", action="store_true", help="no C++ column (no build)")
     ap.add_argument("--skip-python", action="store_true")
+    ap.add_argument("--python-only", action="store_true", help="only the Python rows (no native builds or runs)")
     ap.add_argument("--skip-mujoco", action="store_true", help="no MuJoCo column")
     ap.add_argument("--rebuild-cpp", action="store_true")
     ap.add_argument("--instructions", action="store_true", help="also count instructions with callgrind")
@@ -848,7 +544,7 @@ def main():
 
         with open(args.python_rows[0], "rb") as f:
             robots_states, reps = pickle.load(f)
-        rows = python_level(robots_states, reps)
+        rows = H.python_level(robots_states, reps)
         with open(args.python_rows[1], "w") as f:
             json.dump(rows, f)
         return
@@ -858,11 +554,14 @@ def main():
     robots = [r.strip() for r in args.robots.split(",") if r.strip()]
     impls = {}
     flags = "?"
+    if args.python_only:
+        args.skip_cpp = args.skip_mujoco = True
     if not args.skip_cpp:
         cpp, flags = build_cpp(args.rebuild_cpp)
         impls.update(cpp)
-    impls["rust"] = os.path.abspath(args.rust) if args.rust else build_rust()
-    if args.baseline_rust:
+    if not args.python_only:
+        impls["rust"] = os.path.abspath(args.rust) if args.rust else build_rust()
+    if args.baseline_rust and not args.python_only:
         impls["base"] = os.path.abspath(args.baseline_rust)
     if not args.skip_mujoco:
         try:
@@ -879,10 +578,13 @@ def main():
     for r in robots:
         rel, ff, frame = ROBOTS[r]
         urdf = os.path.join(robots_dir, rel)
-        m = pin_model(urdf, ff)
-        pst = pin_states(m, NSTATES)
+        m = H.pin_model(urdf, ff)
+        pst = H.pin_states(m, NSTATES)
+        ost = H.opspace_states(opspace.Robot.from_urdf(urdf, floating_base=ff), m, *pst)
+        robots_states[r] = (urdf, ff, frame, pst, ost)
+        if args.python_only:
+            continue
         desc = run_native([impls["rust"], "--urdf", urdf] + (["--free-flyer"] if ff else []) + ["--frame", frame, "--describe"])
-        ost = to_opspace(m, desc, *pst)
         pf, of = os.path.join(tmp, f"{r}_pin.txt"), os.path.join(tmp, f"{r}_opspace.txt")
         write_states(pf, *pst)
         write_states(of, *ost)
@@ -899,7 +601,6 @@ def main():
             mj_file = os.path.join(tmp, f"{r}_mujoco.txt")
             write_states(mj_file, *mst)
         robots_args[r] = (urdf, ff, frame, pf, of, mj_xml, mj_file)
-        robots_states[r] = (urdf, ff, frame, pst, ost)
 
     log(f"native rounds: {args.rounds} x {len(robots)} robots x {len(OPS)} operations x {len(impls)} implementations")
     times, conv = native_rounds(impls, robots_args, args.rounds, args.budget)
@@ -911,7 +612,7 @@ def main():
         py_ab = python_before_after(robots_states, args.py_reps, args.baseline_python, args.py_rounds, tmp)
     elif not args.skip_python:
         log("Python-level comparison ...")
-        py_rows, batch_rows, tick_rows = python_level(robots_states, args.py_reps)
+        py_rows, batch_rows, tick_rows = H.python_level(robots_states, args.py_reps)
 
     text = report(info, flags, times, conv, instr, py_rows, batch_rows, tick_rows, args.rounds, args.budget, os.getloadavg())
     text += before_after_report(times, py_ab)

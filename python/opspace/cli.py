@@ -3,7 +3,7 @@
     opspace info MODEL [--balance-inertia]   a built-in model name, a URDF path or an MJCF file (.xml)
     opspace demo [--robot NAME | --urdf PATH --frame NAME] [--duration S]
                  [--controller NAME] [--engine builtin|mujoco] [--out DIR]
-    opspace bench [--robots panda,ur5] [--quick]
+    opspace bench [--robots panda,talos] [--quick]
 
 Bad input (an unknown robot, a missing URDF, an unknown frame, a bad option)
 gives one line on stderr and exit code 2, never a traceback.
@@ -21,7 +21,6 @@ import numpy as np
 
 import opspace
 
-from .bench import BENCH_URDFS
 
 #: The closed-loop controllers the demo offers.
 CONTROLLERS = {
@@ -471,38 +470,58 @@ def _write_csv(path, log, robot, axes):
 # --------------------------------------------------------------------------
 
 def cmd_bench(args) -> int:
+    """The Python rows of benchmarks/run_all.py's table (opspace.bench), interleaved with
+    Pinocchio's Python bindings and MuJoCo, in well under a minute."""
+    from . import bench
+
     robots = [r.strip() for r in args.robots.split(",") if r.strip()]
-    from .bench import bench_rows
-
-    rows, have_pin = bench_rows(robots, quick=args.quick)
-    print("Python per-call times, same model (example-robot-data URDF) and same q, in one run")
-    print(f"{'robot':<7} {'operation':<17} {'opspace [us]':>13} {'pin [us]':>10} {'opspace/pin':>12} {'max |diff|':>11}")
-    print("(pin's Λ, μ, p, Jbar, N: computeMinverse, computeFrameJacobian, nonLinearEffects, gravity, J̇q̇, then numpy)")
-    for name, label, t_o, t_p, diff in rows:
-        if t_p is None:
-            print(f"{name:<7} {label:<17} {1e6 * t_o:>13.3f} {'-':>10} {'-':>12} {'-':>11}")
-        else:
-            print(f"{name:<7} {label:<17} {1e6 * t_o:>13.3f} {1e6 * t_p:>10.3f} {t_o / t_p:>12.2f} {diff:>11.1e}")
-    if not have_pin:
-        print("(pinocchio is not installed: pip install pin, for the side-by-side columns)")
-    have = {label for (_, label, _, _, _) in rows}
-    todo = [x for x in ("RNEA", "CRBA", "ABA", "gravity g(q)", "Λ, μ, p, Jbar, N") if x not in have]
-    if todo:
-        print("rows to come as they land in the Python API: " + ", ".join(todo))
-    print("(max |diff|: absolute for FK, Jacobian and the dynamics; for Λ, μ, p, Jbar, N relative to each one's largest entry)")
+    for name in robots:
+        if name not in bench.ROBOTS:
+            raise CliError(f"unknown bench robot {name!r} (known: {', '.join(bench.ROBOTS)})")
+    try:
+        import pinocchio  # noqa: F401
+    except ImportError:
+        raise CliError("the comparison needs Pinocchio's Python bindings: pip install pin") from None
+    try:
+        states = bench.robot_states(robots)
+    except RuntimeError as e:
+        raise CliError(str(e)) from None
+    w0 = time.perf_counter()
+    n_rounds = 2 if args.quick else 3
+    rows, batch_rows, tick_rows = bench.rounds(
+        states, n_rounds, reps=41 if args.quick else 101, batch_n=1000 if args.quick else 10000, budget_s=0.3 if args.quick else 1.0
+    )
+    print("Python per call, opspace against Pinocchio's Python bindings: same URDF (example-robot-data), same states, "
+          "interleaved in one run")
+    print(f"(µs: 20th percentile over alternating ~0.5 ms blocks; ratio: median over adjacent block pairs, its median over "
+          f"{n_rounds} round(s)")
+    print(" with the range over the rounds in brackets; max |diff|: the largest difference of the two results)")
+    print(f"{'robot':<7} {'call':<18} {'opspace [us]':>13} {'pin [us]':>10} {'opspace/pin':>12} {'(range)':>11} {'max |diff|':>11}")
+    for robot, label, ta, tb, rr, _, diff in rows:
+        print(f"{robot:<7} {label:<18} {ta / 1e3:>13.3f} {tb / 1e3:>10.3f} {rr[0]:>12.2f} {f'({rr[1]:.2f}-{rr[2]:.2f})':>11} {diff:>11.1e}")
+    if batch_rows:
+        print()
+        print("a batch of states in one call (all cores, GIL released) against a Python loop, µs per state:")
+        print(f"{'robot':<7} {'call':<18} {'batch':>9} {'loop':>9} {'pin loop':>9} {'loop/batch':>11} {'pin loop/batch':>15}")
+        for robot, label, tb_, tl_, tp_ in batch_rows:
+            print(f"{robot:<7} {label:<18} {tb_ / 1e3:>9.3f} {tl_ / 1e3:>9.3f} {tp_ / 1e3:>9.3f} {tl_ / tb_:>11.2f} {tp_ / tb_:>15.2f}")
+    ticks = [r for r in tick_rows if r[1].startswith("control tick")]
+    if ticks:
+        print()
+        print("one operational-space control tick of the Panda (6-D task, posture in the nullspace) against pin + numpy:")
+        for robot, label, ta, tb, rr, _, diff in ticks:
+            print(f"  {label:<40} {ta / 1e3:>9.2f} us {tb / 1e3:>9.2f} us {rr[0]:>6.2f} ({rr[1]:.2f}-{rr[2]:.2f})  Γ agrees to {diff:.0e}")
+    sims = [r for r in tick_rows if r[1].startswith("simulator")]
+    if sims:
+        print()
+        print("simulator, Panda, the built-in controller in the loop, 1 ms steps: opspace.sim.simulate against a Python loop of "
+              "the same controller call + MuJoCo's mj_step (same integrator)")
+        print(f"  {'integrator':<10} {'opspace [us/step]':>18} {'mujoco [us/step]':>17} {'opspace/mujoco':>15} {'(range)':>11} {'real-time factor':>17}")
+        for robot, label, ta, tb, rr, _, rtf in sims:
+            integ = label[label.index("(") + 1 : label.index(")")]
+            print(f"  {integ:<10} {ta / 1e3:>18.2f} {tb / 1e3:>17.2f} {rr[0]:>15.2f} {f'({rr[1]:.2f}-{rr[2]:.2f})':>11} {rtf:>17.0f}")
     print()
-    print("Closed-loop simulation, the demo's decoupled controller, 1 kHz RK4, same robot, in one run: real-time factor")
-    print(f"  {'robot':<7} {'simulated [s]':>13} {'builtin':>9} {'mujoco':>9} {'mujoco/builtin':>15}")
-    from .bench import bench_realtime
-
-    for name, T, rb, rm in bench_realtime(robots, quick=args.quick):
-        print(f"  {name:<7} {T:>13.1f} {rb:>9.1f} {rm:>9.1f} {rm / rb:>15.2f}")
-    print()
-    from .bench import simulator_rtf
-
-    rtf = simulator_rtf("panda", quick=args.quick)
-    print("simulator, built-in Panda, operational-space controller in the loop, 1 ms steps: real-time factor "
-          + ", ".join(f"{k} {v:.0f}" for k, v in rtf.items()))
+    print(f"(measured in {time.perf_counter() - w0:.0f} s; the whole table, Rust and C++ too: scripts/bench.sh)")
     return 0
 
 
@@ -536,7 +555,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("bench", help="time opspace against Pinocchio (if installed), printing ratios")
-    p.add_argument("--robots", default="panda,ur5", help="comma-separated: " + ", ".join(BENCH_URDFS))
+    p.add_argument("--robots", default="panda,talos", help="comma-separated: panda, talos, ur5")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
     p.set_defaults(func=cmd_bench)
     return parser

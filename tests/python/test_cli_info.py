@@ -132,19 +132,28 @@ def test_demo_with_a_urdf_and_frame(tmp_path):
     assert (out / "responses.png").exists() and (out / "animation.html").exists()
 
 
+def _range(cell):
+    lo, hi = cell.strip("()").split("-")
+    return float(lo), float(hi)
+
+
 def test_bench_agrees_with_pinocchio_and_prints_ratios():
     out = run("bench", "--quick", "--robots", "panda").stdout
-    rows = [l.split() for l in out.splitlines() if l.startswith("panda")]
-    assert len(rows) >= 2  # FK and Jacobian; the dynamics rows appear as they land
-    assert rows[0][1:3] == ["FK", "(frame"] and rows[1][1:3] == ["frame", "Jacobian"]
+    # the per-call rows: label, opspace µs, pin µs, ratio, (range over rounds), max |diff|
+    rows = [l.split() for l in out.splitlines() if l.startswith("panda") and l.split()[-2].startswith("(")]
+    labels = [" ".join(r[1:-5]) for r in rows]
+    assert labels == ["frame pose (4×4)", "frame Jacobian", "mass matrix", "inverse dynamics", "forward dynamics", "gravity g(q)"]
     for row in rows:
-        t_o, t_p, ratio, diff = (float(x) for x in row[-4:])
+        t_o, t_p, ratio = (float(x) for x in row[-5:-2])
+        lo, hi = _range(row[-2])
         assert t_o > 0 and t_p > 0
-        assert np.isclose(ratio, t_o / t_p, rtol=0.01, atol=0.006)  # printed to two decimals
-        assert diff < 1e-8  # same model, same inputs: the results agree with Pinocchio
-    # the real-time factors of both engines on the same closed loop, and their ratio
-    rtf = [l.split() for l in out.splitlines() if l.startswith("  panda")]
-    assert len(rtf) == 1 and len(rtf[0]) == 5
-    T, rb, rm, ratio = (float(x) for x in rtf[0][1:])
-    assert T > 0 and rb > 0 and rm > 0
-    assert np.isclose(ratio, rm / rb, rtol=0.05, atol=0.006)
+        assert lo - 0.006 <= ratio <= hi + 0.006  # the median over the rounds, printed to two decimals
+        assert float(row[-1]) < 1e-8  # same model, same inputs: the results agree with Pinocchio
+    # the simulator against MuJoCo's mj_step, both integrators, with opspace's real-time factor
+    sims = [l.split() for l in out.splitlines() if l.startswith("  euler") or l.startswith("  rk4")]
+    assert [s[0] for s in sims] == ["euler", "rk4"]
+    for s in sims:
+        us_o, us_m, ratio = (float(x) for x in s[1:4])
+        lo, hi = _range(s[4])
+        assert us_o > 0 and us_m > 0 and lo - 0.006 <= ratio <= hi + 0.006
+        assert np.isclose(float(s[5]), 1e3 / us_o, rtol=0.05, atol=1)  # 1 ms per step / its wall-clock time
