@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# One command for the whole speed comparison on a fresh Debian machine (Python >= 3.9, Rust):
+# One command for the whole speed comparison on a fresh Debian machine (Python >= 3.10, Rust):
 # opspace (Rust core and Python API) side by side with Pinocchio 4.1 (C++ and its Python
 # bindings) and MuJoCo (C), same models, same states, one run, ratios. It
 #   1. installs Debian's Eigen headers and a C++ compiler when they are missing (as root, with
