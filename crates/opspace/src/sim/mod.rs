@@ -119,12 +119,15 @@ pub struct Simulator {
     fext: Vec<Force>,
     task_x: Vec<f64>,
     task_xd: Vec<f64>,
+    /// The integrator's scratch: a stage state (qs, vs; qs is also the spare buffer that the
+    /// new q is written into), the embedded configuration rate of the last stage, and RK4's
+    /// weighted sums of the stage rates.
     qs: Vec<f64>,
     vs: Vec<f64>,
-    kv: [Vec<f64>; 4],
-    ka: [Vec<f64>; 4],
-    kq: [Vec<f64>; 4],
-    sum: Vec<f64>,
+    rate_q: Vec<f64>,
+    sum_q: Vec<f64>,
+    sum_v: Vec<f64>,
+    sum_a: Vec<f64>,
     floating_dofs: usize,
 }
 
@@ -156,10 +159,10 @@ impl Simulator {
             task_xd: Vec::new(),
             qs: vec![0.0; nq],
             vs: vec![0.0; nv],
-            kv: [mk(), mk(), mk(), mk()],
-            ka: [mk(), mk(), mk(), mk()],
-            kq: [vec![0.0; nq], vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]],
-            sum: vec![0.0; nv],
+            rate_q: vec![0.0; nq],
+            sum_q: vec![0.0; nq],
+            sum_v: mk(),
+            sum_a: mk(),
             floating_dofs,
             model,
         })
@@ -230,13 +233,16 @@ impl Simulator {
         Ok(())
     }
 
-    /// q̈ at the stage state (qs, vs) with Γ = self.tau, into `ka[k]`.
-    fn accel_stage(&mut self, k: usize) -> Result<()> {
-        self.contact_forces_at(true)?;
+    /// q̈ with Γ = `self.tau` into `data.dynamics.ddq`: at the step's own state (q, v)
+    /// (`stage` false), with the contact forces `sense_and_control` computed there (no second
+    /// FK pass at the same state), or at the stage state (qs, vs), its contact forces first.
+    fn accel(&mut self, stage: bool) -> Result<()> {
+        if stage {
+            self.contact_forces_at(true)?;
+        }
         let fext = if self.plane.is_some() && !self.contacts.is_empty() { Some(self.fext.as_slice()) } else { None };
-        dynamics::aba(&self.model, &mut self.data, &self.qs, &self.vs, &self.tau, fext)?;
-        self.ka[k].copy_from_slice(self.data.dynamics.ddq.as_slice());
-        Ok(())
+        let (q, v) = if stage { (&self.qs, &self.vs) } else { (&self.q, &self.v) };
+        dynamics::aba(&self.model, &mut self.data, q, v, &self.tau, fext)
     }
 
     fn diverged(&self, message: String) -> Error {
@@ -318,67 +324,78 @@ impl Simulator {
         Ok(())
     }
 
-    /// The derivative of the state at the stage (qs, vs), into slot k: the configuration
-    /// rate (`kv[k] = vs` on the tangent space, or `kq[k] = G(qs) vs` in the embedded
-    /// coordinates) and q̈ (`ka[k]`, with Γ = `self.tau`).
-    fn derivative(&mut self, k: usize, embedded: bool) -> Result<()> {
-        if embedded {
-            self.model.configuration_rate(&self.qs, &self.vs, &mut self.kq[k]);
-        } else {
-            self.kv[k].copy_from_slice(&self.vs);
-        }
-        self.accel_stage(k)
-    }
-
-    /// q̇ ← q̇ + dt q̈(q, q̇), then q ← q ⊕ dt q̇ (the new q̇).
+    /// q̇ ← q̇ + dt q̈(q, q̇), then q ← q ⊕ dt q̇ (the new q̇): ABA at the state itself, q̈
+    /// read where ABA wrote it, the new q into the spare buffer and the two swapped (no copy).
     fn semi_implicit_euler(&mut self, dt: f64) -> Result<()> {
-        self.qs.copy_from_slice(&self.q);
-        self.vs.copy_from_slice(&self.v);
-        self.accel_stage(0)?;
-        for i in 0..self.v.len() {
-            self.v[i] += dt * self.ka[0][i];
+        self.accel(false)?;
+        for (v, a) in self.v.iter_mut().zip(self.data.dynamics.ddq.iter()) {
+            *v += dt * a;
         }
-        self.model.integrate(&self.qs, &self.v, dt, &mut self.q)
+        self.model.integrate(&self.q, &self.v, dt, &mut self.qs)?;
+        std::mem::swap(&mut self.q, &mut self.qs);
+        Ok(())
     }
 
     /// Classical Runge–Kutta on (q, q̇): the configuration moves on the tangent space by
     /// [`Model::integrate`], or (`embedded`) in the embedded coordinates with q̇ = G(q) v
-    /// and the quaternion normalised after the step.
+    /// and the quaternion normalised after the step. Stage 0 is the state itself (its
+    /// contact forces are the step's); each stage's derivative is used as it is produced:
+    /// added to the weighted sums (`sum_v` or `sum_q`, `sum_a`) and to the next stage's
+    /// state, so that no stage result is copied or kept.
     fn rk4(&mut self, dt: f64, embedded: bool) -> Result<()> {
-        self.qs.copy_from_slice(&self.q);
-        self.vs.copy_from_slice(&self.v);
-        self.derivative(0, embedded)?;
-        for (k, h) in [(1usize, 0.5 * dt), (2, 0.5 * dt), (3, dt)] {
-            // stage k at q ⊕ h·q̇[k−1], v + h·ka[k−1]
+        const STAGES: [(f64, f64); 3] = [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)]; // (h / dt, weight) of stages 1–3
+        self.accel(false)?;
+        self.sum_a.copy_from_slice(self.data.dynamics.ddq.as_slice());
+        if embedded {
+            self.model.configuration_rate(&self.q, &self.v, &mut self.rate_q);
+            self.sum_q.copy_from_slice(&self.rate_q);
+        } else {
+            self.sum_v.copy_from_slice(&self.v);
+        }
+        for (k, &(hk, w)) in STAGES.iter().enumerate() {
+            let h = hk * dt;
+            // stage k + 1 at q ⊕ h·q̇ₖ, v + h·q̈ₖ (stage k's rates: rate_q or vs, and ddq)
             if embedded {
                 for i in 0..self.q.len() {
-                    self.qs[i] = self.q[i] + h * self.kq[k - 1][i];
+                    self.qs[i] = self.q[i] + h * self.rate_q[i];
                 }
                 // a stage's quaternion is off the unit sphere by O(h² ω²); the algorithms
                 // refuse non-unit quaternions, and G(λ)'s direction rate does not change
                 self.model.normalize(&mut self.qs);
             } else {
-                self.model.integrate(&self.q, &self.kv[k - 1], h, &mut self.qs)?;
+                let vk = if k == 0 { &self.v } else { &self.vs };
+                self.model.integrate(&self.q, vk, h, &mut self.qs)?;
             }
-            for i in 0..self.v.len() {
-                self.vs[i] = self.v[i] + h * self.ka[k - 1][i];
+            for ((vs, v), a) in self.vs.iter_mut().zip(&self.v).zip(self.data.dynamics.ddq.iter()) {
+                *vs = v + h * a;
             }
-            self.derivative(k, embedded)?;
+            self.accel(true)?;
+            for (s, a) in self.sum_a.iter_mut().zip(self.data.dynamics.ddq.iter()) {
+                *s += w * a;
+            }
+            if embedded {
+                self.model.configuration_rate(&self.qs, &self.vs, &mut self.rate_q);
+                for (s, r) in self.sum_q.iter_mut().zip(&self.rate_q) {
+                    *s += w * r;
+                }
+            } else {
+                for (s, v) in self.sum_v.iter_mut().zip(&self.vs) {
+                    *s += w * v;
+                }
+            }
         }
         if embedded {
-            for i in 0..self.q.len() {
-                self.q[i] += dt * rk4_sum(&self.kq, i) / 6.0;
+            for (q, s) in self.q.iter_mut().zip(&self.sum_q) {
+                *q += dt * s / 6.0;
             }
             self.model.normalize(&mut self.q);
         } else {
-            for i in 0..self.v.len() {
-                self.sum[i] = rk4_sum(&self.kv, i) / 6.0;
-            }
-            self.qs.copy_from_slice(&self.q);
-            self.model.integrate(&self.qs, &self.sum, dt, &mut self.q)?;
+            self.sum_v.iter_mut().for_each(|s| *s /= 6.0);
+            self.model.integrate(&self.q, &self.sum_v, dt, &mut self.qs)?;
+            std::mem::swap(&mut self.q, &mut self.qs);
         }
-        for i in 0..self.v.len() {
-            self.v[i] += dt * rk4_sum(&self.ka, i) / 6.0;
+        for (v, s) in self.v.iter_mut().zip(&self.sum_a) {
+            *v += dt * s / 6.0;
         }
         Ok(())
     }
@@ -441,10 +458,4 @@ impl Simulator {
         }
         Ok(())
     }
-}
-
-/// The RK4 weighted sum `k₀ + 2 k₁ + 2 k₂ + k₃` of the stage derivatives, entry i.
-#[inline]
-fn rk4_sum(k: &[Vec<f64>; 4], i: usize) -> f64 {
-    k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]
 }
