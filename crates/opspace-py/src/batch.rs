@@ -468,6 +468,25 @@ where
     F: Fn(&Model, &mut Data, &mut X, &[&[f64]]) -> opspace::Result<f64> + Sync,
 {
     let given = out.is_some_and(|o| !o.is_none());
+    if prepared.batch.is_none() && !given {
+        // one item: the float itself, no 0-d array in between
+        let nin = prepared.arrays.len();
+        assert!(nin <= MAX_ARGS, "at most {MAX_ARGS} inputs");
+        let mut bufs: [Vec<f64>; MAX_ARGS] = std::array::from_fn(|_| Vec::new());
+        let x = robot.with_data(|d| {
+            guarded(|| {
+                const EMPTY: &[f64] = &[];
+                let mut ins: [&[f64]; MAX_ARGS] = [EMPTY; MAX_ARGS];
+                for (k, (slot, buf)) in ins.iter_mut().zip(bufs.iter_mut()).take(nin).enumerate() {
+                    // SAFETY: one item (k = 0) of inputs that live until the call returns
+                    *slot = unsafe { InView::of(prepared, k).item(0, buf) };
+                }
+                f(&robot.model, d, &mut new_extra(), &ins[..nin])
+            })
+        })
+        .py()?;
+        return Ok(x.into_pyobject(py)?.into_any());
+    }
     let a = run_with(py, robot, prepared, &[], out, new_extra, |m, d, x, i, o| {
         o[0] = f(m, d, x, i)?;
         Ok(())
