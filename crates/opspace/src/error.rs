@@ -46,8 +46,8 @@ pub enum Error {
     #[error("singular: {0}")]
     Singular(String),
     /// A configuration's quaternion is not unit (a zero quaternion, a typo, ...).
-    #[error("q[{index}..{end}]: the quaternion of joint '{joint}' has norm {norm:e}, expected 1 within {tol:e} (scalar-first w, x, y, z; opspace.interop.pinocchio converts Pinocchio's x, y, z, w)", end = index + 4, tol = crate::model::QUATERNION_TOLERANCE)]
-    Quaternion { joint: String, index: usize, norm: f64 },
+    #[error("q[{index}..{end}]: the quaternion of joint '{joint}' has norm {norm:e}, expected 1 within {tol:e} (scalar-first w, x, y, z; opspace.interop.pinocchio converts Pinocchio's x, y, z, w)", end = index + 4)]
+    Quaternion { joint: String, index: usize, norm: f64, tol: f64 },
     /// A file could not be read.
     #[error("cannot read '{path}': {message}")]
     Io { path: String, message: String },

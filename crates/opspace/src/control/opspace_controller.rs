@@ -198,6 +198,35 @@ impl ForceControl {
     pub fn omega_tilde(&self) -> &DMatrix<f64> {
         &self.omega_tilde
     }
+
+    /// The first task's force under unified motion/force control at time `t`:
+    /// F = Λ (Ω F* − k_vf Ω̃ ẋ) + μ + p + Ω̃ (F_d + k_pf (F_d − F_s) + k_if ∫(F_d − F_s) dt),
+    /// integrating the force error since the last call. Errors: no sensed force.
+    fn task_force(&mut self, t: f64, fstar: &DVector<f64>, xdot: &DVector<f64>, td: &osd::TaskDynamics, force: &mut DVector<f64>) -> Result<()> {
+        if !self.sensed_valid {
+            return Err(Error::invalid(
+                "force control",
+                format!("no contact force sensed for contact {} (is the contact defined in the simulator?)", self.contact),
+            ));
+        }
+        let dt = self.t_prev.map_or(0.0, |tp| (t - tp).max(0.0));
+        self.t_prev = Some(t);
+        // integral of the force error, on the force directions
+        for r in 0..self.f_d.len() {
+            self.integral[r] += (self.f_d[r] - self.sensed[r]) * dt;
+        }
+        // a = Ω F* − k_vf Ω̃ ẋ ;  c = F_d + k_pf (F_d − F_s) + k_if ∫
+        self.a.gemv(1.0, &self.omega, fstar, 0.0);
+        self.a.gemv(-self.kvf, &self.omega_tilde, xdot, 1.0);
+        for r in 0..self.f_d.len() {
+            self.c[r] = self.f_d[r] + self.kpf * (self.f_d[r] - self.sensed[r]) + self.kif * self.integral[r];
+        }
+        force.copy_from(&td.mu);
+        *force += &td.p;
+        force.gemv(1.0, &td.lambda, &self.a, 1.0);
+        force.gemv(1.0, &self.omega_tilde, &self.c, 1.0);
+        Ok(())
+    }
 }
 
 /// The operational-space controller (see the module doc).
@@ -292,7 +321,6 @@ impl Controller for OpspaceController {
         gamma.fill(0.0);
         nullspace.fill_with_identity();
         for (k, task) in tasks.iter_mut().enumerate() {
-            let m = task.m;
             if k == 0 {
                 // F = Λ (Ω F*) + μ + p (+ F_contact)
                 status[0] = osd::task_dynamics(
@@ -311,30 +339,7 @@ impl Controller for OpspaceController {
                         task.force += &td.p;
                         task.force.gemv(1.0, &td.lambda, &task.fstar, 1.0);
                     }
-                    Some(fc) => {
-                        if !fc.sensed_valid {
-                            return Err(Error::invalid(
-                                "force control",
-                                format!("no contact force sensed for contact {} (is the contact defined in the simulator?)", fc.contact),
-                            ));
-                        }
-                        let dt = fc.t_prev.map_or(0.0, |tp| (t - tp).max(0.0));
-                        fc.t_prev = Some(t);
-                        // integral of the force error, on the force directions
-                        for r in 0..m {
-                            fc.integral[r] += (fc.f_d[r] - fc.sensed[r]) * dt;
-                        }
-                        // a = Ω F* − k_vf Ω̃ ẋ ;  c = F_d + k_pf (F_d − F_s) + k_if ∫
-                        fc.a.gemv(1.0, &fc.omega, &task.fstar, 0.0);
-                        fc.a.gemv(-fc.kvf, &fc.omega_tilde, &task.xdot, 1.0);
-                        for r in 0..m {
-                            fc.c[r] = fc.f_d[r] + fc.kpf * (fc.f_d[r] - fc.sensed[r]) + fc.kif * fc.integral[r];
-                        }
-                        task.force.copy_from(&td.mu);
-                        task.force += &td.p;
-                        task.force.gemv(1.0, &td.lambda, &fc.a, 1.0);
-                        task.force.gemv(1.0, &fc.omega_tilde, &fc.c, 1.0);
-                    }
+                    Some(fc) => fc.task_force(t, &task.fstar, &task.xdot, td, &mut task.force)?,
                 }
                 gamma.gemv_tr(1.0, &task.j, &task.force, 1.0);
                 nullspace.copy_from(&td.nullspace);

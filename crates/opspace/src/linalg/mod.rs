@@ -8,7 +8,8 @@
 //! * [`svd`]: the one-sided Jacobi SVD behind the inverses (crate-internal);
 //! * [`inverse`]: pseudo-, left/right and singularity-robust inverses, projectors;
 //! * [`weighted`]: the weighted inverses (W on the joint or the task space);
-//! * [`singularity`]: rank, manipulability, condition number, lost directions.
+//! * [`singularity`]: rank, manipulability, condition number, lost directions;
+//! * [`spd_treatment`]: inverses of near-singular SPD matrices (damped, truncated, blended).
 //!
 //! Every public item is also re-exported flat at `opspace::linalg::*`, and the
 //! inverses (with their workspace and view types) at `opspace::linalg::inverse::*`.
@@ -19,6 +20,7 @@ pub mod eigen;
 pub mod inverse;
 pub mod qp;
 pub mod singularity;
+pub mod spd_treatment;
 mod svd;
 pub mod weighted;
 
@@ -28,4 +30,5 @@ pub use eigen::jacobi_eigen;
 pub use inverse::*;
 pub use qp::{orthonormal_complement, Hildreth, QpStatus};
 pub use singularity::*;
+pub use spd_treatment::*;
 

@@ -19,7 +19,7 @@ impl Model {
             if let Some(i) = j.quat_index() {
                 let n = (q[i] * q[i] + q[i + 1] * q[i + 1] + q[i + 2] * q[i + 2] + q[i + 3] * q[i + 3]).sqrt();
                 if !((n - 1.0).abs() <= QUATERNION_TOLERANCE) {
-                    return Err(Error::Quaternion { joint: j.name.clone(), index: i, norm: n });
+                    return Err(Error::Quaternion { joint: j.name.clone(), index: i, norm: n, tol: QUATERNION_TOLERANCE });
                 }
             }
         }

@@ -47,7 +47,9 @@ const SPD_REL_TOL: f64 = 1e-13;
 pub fn invert_lambda(reg: Regularization, out: &mut TaskDynamics) -> Result<Regularized> {
     reg.validate()?;
     out.status = Regularized::default();
-    let had_reference = std::mem::replace(&mut out.has_reference, false);
+    // the reference (a lower task's own Λ⁻¹) is set for this call only
+    let had_reference = out.has_reference;
+    out.has_reference = false;
     match reg.treatment() {
         None => {
             if !spd_inverse(&out.lambda_inv, SPD_REL_TOL, &mut out.chol, &mut out.lambda) {

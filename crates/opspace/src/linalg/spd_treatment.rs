@@ -1,0 +1,297 @@
+//! Inverses of near-singular symmetric positive semi-definite matrices (in `task/`, a
+//! task's Λ⁻¹ = J A⁻¹ Jᵀ): the damped, truncated and blended (SAI type-1) treatments,
+//! with thresholds relative to the matrix's own scale after a per-unit-group
+//! equilibration, and the report of the directions they changed. The analysis of a
+//! Jacobian itself (rank, manipulability, lost directions) is [`super::singularity`].
+
+use crate::error::{Error, Result};
+use nalgebra::{DMatrix, DVector};
+
+/// How a near-singular symmetric positive semi-definite matrix M (m × m; in `task/`, the
+/// task's Λ⁻¹ = J A⁻¹ Jᵀ) is inverted. Every threshold is **relative**: it is compared with the
+/// ratios r_i = μ_i / max(μ_max, 1) of the eigenvalues of the unit-equilibrated C = S M S
+/// (μ_i/μ_max when M is its own scale reference; see [`treated_spd_inverse`]), so a treatment
+/// engages at the same configuration whatever the robot's size, mass or units. For M = J A⁻¹ Jᵀ, r_i = (σ_i/σ_max)² for the singular values of
+/// the mass-weighted J A^{-1/2}: a ratio 10⁻⁴ is a condition number 100 of that Jacobian.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SpdTreatment {
+    /// The singularity-robust inverse (Nakamura & Hanafusa 1986) on C: M⁻¹ ≈ S (C + k_e I)⁻¹ S,
+    /// with the damping of [`super::inverse::Damping::Adaptive`] on the smallest ratio,
+    /// k_e = k u (1 − (r_min/threshold)²) for r_min < threshold, else 0 (u = max(μ_max, 1)):
+    /// continuous in the configuration, and the inverse of C bounded by 1/(k u) at r_min = 0.
+    Damped { threshold: f64, k: f64 },
+    /// The directions with r_i < threshold get no inverse at all (a hard cut).
+    Truncated { threshold: f64 },
+    /// SAI's type-1 treatment (Chong & Khatib, the SAI singularity handler): direction i keeps
+    /// the fraction α_i = [`blend_weight`](r_i) of its inverse, 1 above `upper`, 0 at and below
+    /// `lower`, smooth (C¹) between them; what is removed is left to the caller's nullspace.
+    Blended { lower: f64, upper: f64 },
+}
+
+impl SpdTreatment {
+    /// Checks the parameters: finite; thresholds ≥ 0; k > 0; 0 < lower < upper.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |w: &str, v: f64, m: &str| Err(Error::invalid(w, format!("{m}, got {v}")));
+        match *self {
+            SpdTreatment::Damped { threshold, k } => {
+                if !(threshold >= 0.0 && threshold.is_finite()) {
+                    return bad("damping threshold", threshold, "must be finite and non-negative (a ratio of eigenvalues)");
+                }
+                if !(k > 0.0 && k.is_finite()) {
+                    return bad("damping k", k, "must be finite and positive (relative to the largest eigenvalue)");
+                }
+            }
+            SpdTreatment::Truncated { threshold } => {
+                if !(threshold > 0.0 && threshold.is_finite()) {
+                    return bad("truncation threshold", threshold, "must be finite and positive (a ratio of eigenvalues)");
+                }
+            }
+            SpdTreatment::Blended { lower, upper } => {
+                if !(lower > 0.0 && lower.is_finite()) {
+                    return bad("blend lower", lower, "must be finite and positive (a ratio of eigenvalues)");
+                }
+                if !(upper > lower && upper.is_finite()) {
+                    return bad("blend threshold (upper)", upper, &format!("must be finite and above lower = {lower}"));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The ratio below which the treatment changes the inverse.
+    pub fn engages_below(&self) -> f64 {
+        match *self {
+            SpdTreatment::Damped { threshold, .. } | SpdTreatment::Truncated { threshold } => threshold,
+            SpdTreatment::Blended { upper, .. } => upper,
+        }
+    }
+}
+
+/// The weight α(r) of [`SpdTreatment::Blended`]: 0 for r ≤ lower, 1 for r ≥ upper, and the
+/// smoothstep 3t² − 2t³ of t = ln(r/lower) / ln(upper/lower) between (continuous with its
+/// first derivative; logarithmic because ratios span decades).
+pub fn blend_weight(r: f64, lower: f64, upper: f64) -> f64 {
+    if r >= upper {
+        1.0
+    } else if r <= lower {
+        0.0
+    } else {
+        let t = (r / lower).ln() / (upper / lower).ln();
+        t * t * (3.0 - 2.0 * t)
+    }
+}
+
+/// What [`treated_spd_inverse`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct SpdTreatmentReport {
+    /// Whether the inverse differs from the plain one (a ratio below the engagement threshold).
+    pub applied: bool,
+    /// Number of directions with a ratio below the engagement threshold ("singular").
+    pub singular: usize,
+    /// Number of directions removed entirely (weight 0).
+    pub dropped: usize,
+    /// The smallest ratio μ_min/μ_max of the equilibrated matrix (1/condition number), when
+    /// the eigen-decomposition was needed (None: every ratio is above the threshold).
+    pub min_ratio: Option<f64>,
+}
+
+/// The workspace of [`treated_spd_inverse`] for m × m matrices, and the eigen-directions of
+/// the last call by increasing ratio: unit vectors u_i (columns of `directions`, in M's
+/// coordinates: uᵢᵀ M uᵢ is small for a singular direction, and M u = 0 at a singularity),
+/// their ratios and the fraction of their inverse kept (`weights`: α_i, 1 or 0 when cut, or
+/// μ_i/(μ_i + k_e) when damped). Allocates only in [`SpdTreatmentWork::new`].
+#[derive(Clone, Debug)]
+pub struct SpdTreatmentWork {
+    /// S: the unit scale of each row (C = S M S).
+    pub scale: DVector<f64>,
+    c: DMatrix<f64>,
+    vectors: DMatrix<f64>,
+    values: DVector<f64>,
+    order: Vec<usize>,
+    pub directions: DMatrix<f64>,
+    pub ratios: DVector<f64>,
+    pub weights: DVector<f64>,
+}
+
+impl SpdTreatmentWork {
+    pub fn new(m: usize) -> Self {
+        SpdTreatmentWork {
+            scale: DVector::zeros(m),
+            c: DMatrix::zeros(m, m),
+            vectors: DMatrix::zeros(m, m),
+            values: DVector::zeros(m),
+            order: (0..m).collect(),
+            directions: DMatrix::identity(m, m),
+            ratios: DVector::from_element(m, 1.0),
+            weights: DVector::from_element(m, 1.0),
+        }
+    }
+}
+
+/// Relative size below which a diagonal entry of M counts as zero (a row of J that is zero).
+const ZERO_DIAGONAL: f64 = 1e-30;
+
+/// S: one scale per unit group (`groups[i]` is row i's group, e.g. 0 for linear and 1 for
+/// angular rows; empty = one group), s_g = 1/√(mean of the reference diagonal `diag` over the
+/// group), so that C = S M S is dimensionless and, inside a group, rotations of the axes
+/// change nothing.
+fn unit_scales(diag: &[f64], groups: &[u8], scale: &mut DVector<f64>) {
+    let m = diag.len();
+    let group = |i: usize| groups.get(i).copied().unwrap_or(0);
+    let dmax = diag.iter().copied().fold(0.0f64, f64::max);
+    for i in 0..m {
+        let (mut sum, mut count) = (0.0, 0.0);
+        for k in 0..m {
+            if group(k) == group(i) {
+                sum += diag[k];
+                count += 1.0;
+            }
+        }
+        let mean = sum / count;
+        scale[i] = if mean > ZERO_DIAGONAL * dmax && mean > 0.0 { 1.0 / mean.sqrt() } else { 0.0 };
+    }
+}
+
+/// `out` = M⁻¹ under the treatment `t`, for M symmetric positive semi-definite (m × m, finite).
+///
+/// M is first equilibrated per unit group (`groups`, see [`SpdTreatmentWork`]): C = S M S with
+/// S diagonal, and M⁻¹ = S C⁻¹ S. The scales come from the diagonal of a reference matrix
+/// `reference` (m entries; None: M's own diagonal): the ratios are r_i = μ_i / max(μ_max, 1),
+/// which is μ_i/μ_max when M is its own reference (its equilibrated diagonal has mean 1 per
+/// group, so μ_max ≥ 1), and compares M with the reference otherwise — for a lower-priority
+/// task, M is its Λ⁻¹ in the nullspace of the tasks above and the reference its own Λ⁻¹, so a
+/// task the higher ones leave no room for is singular even when it has one row.
+/// When the smallest eigenvalue of C is above `t.engages_below()`·max(tr C, 1) (which bounds
+/// max(μ_max, 1)), every ratio is above the threshold and C⁻¹ comes from a Cholesky
+/// factorization, unchanged. Otherwise C = Σ μ_i w_i w_iᵀ (Jacobi) and
+/// `out` = S (Σ f(μ_i) w_i w_iᵀ) S with f from the treatment; a zero group gets nothing.
+/// Writes `out`, the workspace and its directions. Allocates nothing.
+/// Errors: invalid parameters, shapes.
+pub fn treated_spd_inverse(
+    m_in: &DMatrix<f64>,
+    reference: Option<&[f64]>,
+    groups: &[u8],
+    t: SpdTreatment,
+    ws: &mut SpdTreatmentWork,
+    out: &mut DMatrix<f64>,
+) -> Result<SpdTreatmentReport> {
+    t.validate()?;
+    let m = m_in.nrows();
+    if m_in.ncols() != m || out.shape() != (m, m) || ws.c.nrows() != m || reference.is_some_and(|r| r.len() != m) {
+        return Err(Error::shape("treated inverse", format!("({m}, {m}) with a workspace and reference for {m}"), format!("M {:?}, out {:?}, workspace {}", m_in.shape(), out.shape(), ws.c.nrows())));
+    }
+    match reference {
+        Some(d) => unit_scales(d, groups, &mut ws.scale),
+        None => {
+            for i in 0..m {
+                ws.values[i] = m_in[(i, i)];
+            }
+            let SpdTreatmentWork { values, scale, .. } = ws;
+            unit_scales(values.as_slice(), groups, scale);
+        }
+    }
+    let s = &ws.scale;
+    for c in 0..m {
+        for r in 0..m {
+            ws.c[(r, c)] = s[r] * m_in[(r, c)] * s[c];
+        }
+    }
+    let trace: f64 = (0..m).map(|i| ws.c[(i, i)]).sum();
+    let floor = t.engages_below() * trace.max(1.0);
+    // the fast, unchanged case: λ_min(C) > floor ≥ threshold·max(μ_max, 1) (Cholesky of C − floor·I)
+    ws.vectors.copy_from(&ws.c);
+    for i in 0..m {
+        ws.vectors[(i, i)] -= floor;
+    }
+    if trace > 0.0 && super::cholesky::cholesky(ws.vectors.as_mut_slice(), m, 0.0).is_ok() {
+        ws.vectors.copy_from(&ws.c);
+        super::cholesky::cholesky(ws.vectors.as_mut_slice(), m, 0.0).map_err(|p| Error::Singular(format!("equilibrated matrix: Cholesky pivot {} = {:e}", p.0, p.1)))?;
+        super::cholesky::cholesky_inverse(ws.vectors.as_mut_slice(), m, out.as_mut_slice());
+        scale_both_sides(out, s);
+        return Ok(report_regular(ws));
+    }
+    treat_by_eigen(t, ws, out)
+}
+
+fn scale_both_sides(out: &mut DMatrix<f64>, s: &DVector<f64>) {
+    let m = out.nrows();
+    for c in 0..m {
+        for r in 0..m {
+            out[(r, c)] *= s[r] * s[c];
+        }
+    }
+}
+
+/// The report of the fast path: no direction below the threshold (its eigen-directions are
+/// not computed; `directions` become the axes with ratio and weight 1).
+fn report_regular(ws: &mut SpdTreatmentWork) -> SpdTreatmentReport {
+    ws.directions.fill_with_identity();
+    ws.ratios.fill(1.0);
+    ws.weights.fill(1.0);
+    SpdTreatmentReport { applied: false, singular: 0, dropped: 0, min_ratio: None }
+}
+
+/// The eigen path of [`treated_spd_inverse`] (reads `ws.c` and `ws.scale`).
+fn treat_by_eigen(t: SpdTreatment, ws: &mut SpdTreatmentWork, out: &mut DMatrix<f64>) -> Result<SpdTreatmentReport> {
+    let m = ws.c.nrows();
+    let SpdTreatmentWork { scale, c, vectors, values, order, directions, ratios, weights } = ws;
+    super::eigen::jacobi_eigen(c, vectors, values); // C is not needed afterwards
+    let mu_max = values.iter().copied().fold(0.0f64, f64::max);
+    let unit = mu_max.max(1.0);
+    let ratio = |mu: f64| (mu / unit).max(0.0);
+    let r_min = values.iter().map(|&mu| ratio(mu)).fold(1.0f64, f64::min);
+    let k_e = match t {
+        SpdTreatment::Damped { threshold, k } => super::inverse::Damping::Adaptive { k_max: k * unit, epsilon: threshold.max(f64::MIN_POSITIVE) }.k(r_min),
+        _ => 0.0,
+    };
+    // f(μ): what the treated inverse of C has in place of 1/μ
+    let inverse = |mu: f64| match t {
+        SpdTreatment::Damped { .. } => if mu + k_e > 0.0 { 1.0 / (mu + k_e) } else { 0.0 },
+        SpdTreatment::Truncated { threshold } => if ratio(mu) >= threshold && mu > 0.0 { 1.0 / mu } else { 0.0 },
+        SpdTreatment::Blended { lower, upper } => if mu > 0.0 { blend_weight(ratio(mu), lower, upper) / mu } else { 0.0 },
+    };
+    // the kept fraction μ f(μ) of a direction's inverse
+    let weight = |mu: f64| (mu.max(0.0) * inverse(mu)).min(1.0);
+    out.fill(0.0);
+    let mut report = SpdTreatmentReport { applied: false, singular: 0, dropped: 0, min_ratio: Some(r_min) };
+    for i in 0..m {
+        let (mu, f) = (values[i], inverse(values[i]));
+        if ratio(mu) < t.engages_below() {
+            report.singular += 1;
+        }
+        if f == 0.0 {
+            report.dropped += 1;
+            continue;
+        }
+        for b in 0..m {
+            let vb = vectors[(b, i)] * f;
+            for a in 0..m {
+                out[(a, b)] += vectors[(a, i)] * vb;
+            }
+        }
+    }
+    scale_both_sides(out, scale);
+    report.applied = report.singular > 0;
+    // the directions by increasing ratio, in M's coordinates (u ∝ S w; a zero group's rows keep w)
+    for (k, o) in order.iter_mut().enumerate() {
+        *o = k;
+    }
+    order.sort_unstable_by(|&p, &q| values[p].total_cmp(&values[q]));
+    for (col, &i) in order.iter().enumerate() {
+        let mut norm = 0.0;
+        for r in 0..m {
+            let x = vectors[(r, i)] * if scale[r] > 0.0 { scale[r] } else { 1.0 };
+            directions[(r, col)] = x;
+            norm += x * x;
+        }
+        let norm = norm.sqrt();
+        let big = (0..m).map(|r| directions[(r, col)]).fold(0.0f64, |acc, x| if x.abs() > acc.abs() { x } else { acc });
+        let sign = if big < 0.0 { -1.0 } else { 1.0 };
+        for r in 0..m {
+            directions[(r, col)] *= sign / norm;
+        }
+        ratios[col] = ratio(values[i]);
+        weights[col] = weight(values[i]);
+    }
+    Ok(report)
+}
