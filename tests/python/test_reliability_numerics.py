@@ -274,9 +274,16 @@ def _erd_arms():
     root = _erd_root()
     arms = [
         ("panda_description/urdf/panda.urdf", "panda_hand"),
+        ("panda_description/urdf/panda_collision.urdf", "panda_hand"),
         ("ur_description/urdf/ur3_robot.urdf", "tool0"),
         ("ur_description/urdf/ur5_robot.urdf", "tool0"),
         ("ur_description/urdf/ur10_robot.urdf", "tool0"),
+        # the variants: joint limits ±π (the demo's start and goal come from the limits) and grippers
+        ("ur_description/urdf/ur3_joint_limited_robot.urdf", "tool0"),
+        ("ur_description/urdf/ur5_joint_limited_robot.urdf", "tool0"),
+        ("ur_description/urdf/ur10_joint_limited_robot.urdf", "tool0"),
+        ("ur_description/urdf/ur3_gripper.urdf", "tool0"),
+        ("ur_description/urdf/ur5_gripper.urdf", "tool0"),
         ("kinova_description/robots/kinova.urdf", None),
         ("xarm_description/urdf/xarm7.urdf", None),
         ("z1_description/urdf/z1.urdf", None),
@@ -296,6 +303,29 @@ def test_demo_runs_on_every_arm(urdf, frame):
     err_end = np.linalg.norm(log["x"][-1] - log["x_d"][-1])
     print(f"{os.path.basename(urdf)} {frame}: RMS {1e3 * rms:.2f} mm, max {1e3 * mx:.2f} mm, final {1e3 * err_end:.3f} mm")
     assert err_end < 1e-3 and mx <= e0 + 1e-3
+
+
+def test_the_demo_command_on_the_ur5_tool0(tmp_path):
+    """The issue's command line, `opspace demo --urdf <ERD>/ur_description/urdf/ur5_robot.urdf
+    --frame tool0` (it diverged at 3.3 s): it ends normally, and the log it writes ends at the
+    goal with the error never above its initial value."""
+    import subprocess, sys
+    urdf = os.path.join(_erd_root(), "ur_description/urdf/ur5_robot.urdf")
+    if not os.path.exists(urdf):
+        pytest.skip("example-robot-data has no UR5")
+    r = subprocess.run([sys.executable, "-m", "opspace", "demo", "--urdf", urdf, "--frame", "tool0", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    assert "diverge" not in (r.stdout + r.stderr).lower()
+    head = (tmp_path / "log.csv").read_text().splitlines()[0].split(",")
+    log = np.loadtxt(tmp_path / "log.csv", delimiter=",", skiprows=1)
+    x = log[:, [i for i, h in enumerate(head) if h.startswith("x_")]]
+    xd = log[:, [i for i, h in enumerate(head) if h.startswith("xd_")]]
+    err = np.linalg.norm(x - xd, axis=1)
+    print(f"opspace demo ur5 tool0: {log[-1, 0]:.2f} s simulated, error {1e3 * err[0]:.1f} mm at start, "
+          f"max {1e3 * err.max():.1f} mm, final {1e3 * err[-1]:.4f} mm")
+    assert x.shape == xd.shape and x.shape[1] >= 3
+    assert log[-1, 0] >= 4.99 and err[-1] < 1e-3 and err.max() <= err[0] + 1e-3
 
 
 # --------------------------------------------------------------------------- batched task Jacobians

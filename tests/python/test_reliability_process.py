@@ -274,10 +274,15 @@ def test_ctrl_c_interrupts_long_calls(kind):
 
 # --------------------------------------------------------------------------- oversized requests
 
+#: Each request, and what it raises: MemoryError (opspace's OutOfMemoryError is one) for a size
+#: that is a valid integer but does not fit (n·nq computed with checked arithmetic: 7·(2⁶³ − 1)
+#: wraps in 64 bits), InvalidArgumentError for an n beyond the integer range.
 OVERSIZED = {
     "random_configuration_1e9": "robot.random_configuration(n=10**9)",
+    "random_configuration_2_63_minus_1": "robot.random_configuration(n=2**63 - 1)",
     "random_configuration_2_63": "robot.random_configuration(n=2**63)",
     "random_configuration_2_63_nq8": "opspace.Robot.from_dh([[0.1, 0, 0, 0]] * 8).random_configuration(n=2**63)",
+    "batch_output_1e9": "robot.mass_matrix(np.broadcast_to(robot.neutral(), (10**9, 7)))",
     "simulate_1e7_s": "sim.simulate(robot, control.joint_pd(robot, robot.neutral(), 10.0, 2.0), q0=robot.neutral(), duration=1e7)",
     "simulate_dt_1e-9": "sim.simulate(robot, control.joint_pd(robot, robot.neutral(), 10.0, 2.0), q0=robot.neutral(), duration=1.0, dt=1e-9)",
 }
@@ -292,11 +297,13 @@ def test_oversized_requests_raise_memory_error(kind):
             {OVERSIZED[kind]}
         except (MemoryError, opspace.Error) as e:
             print(type(e).__name__, e)
+            expected = opspace.InvalidArgumentError if {kind.endswith("2_63") or kind.endswith("2_63_nq8")!r} else MemoryError
+            assert isinstance(e, expected), (type(e).__mro__, expected)
         else:
             raise AssertionError("an oversized request succeeded")
         print("OK")
     """, timeout=120)
-    assert "Error" in out
+    print(out.strip().splitlines()[-2])
 
 
 
