@@ -130,3 +130,61 @@ def test_the_demo_animation_shows_the_target_and_loops(tmp_path):
     assert anim["options"]["play"] and anim["options"]["repetitions"] >= 1e6, anim["options"]
     paths = [c["path"] for c in cmds if c["type"] == "set_object"]
     assert any("target" in p for p in paths) and any("desired_path" in p for p in paths), paths
+
+
+# --------------------------------------------------------------------------- set-up on an externally managed Python
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def test_the_readme_sets_up_in_a_virtual_environment():
+    """The README's set-up line creates .venv and installs with that venv's pip only (a bare
+    `pip install` on a Debian system Python is refused: PEP 668, externally managed)."""
+    text = open(os.path.join(ROOT, "README.md"), encoding="utf-8").read()
+    lines = [l.strip() for l in text.splitlines() if "pip install ." in l and not l.lstrip().startswith("#")]
+    assert lines, "the README has no `pip install .` line"
+    setup = lines[0]
+    assert setup.startswith("python3 -m venv .venv &&"), setup
+    for part in setup.split("&&")[1:]:
+        cmd = part.split()
+        if "pip" in " ".join(cmd):
+            assert cmd[0] in (".venv/bin/pip", ".venv/bin/python"), setup
+    assert "./scripts/test.sh" in text
+
+
+def _stub(bindir, name, body):
+    path = os.path.join(bindir, name)
+    with open(path, "w") as f:
+        f.write("#!/bin/sh\n" + body + "\n")
+    os.chmod(path, 0o755)
+
+
+def test_scripts_test_sh_runs_in_a_fresh_virtual_environment(tmp_path):
+    """scripts/test.sh on a machine with an externally managed system Python: it creates the venv
+    ($OPSPACE_VENV), installs into it with the venv's python only, runs cargo and pytest from it,
+    and never calls the system pip (nor upgrades it). The tools are stubs that log their calls."""
+    bindir, log = tmp_path / "bin", tmp_path / "calls.log"
+    bindir.mkdir()
+    venv = tmp_path / "venv"
+    logline = f'echo "$(basename "$0") $*" >> {log}'
+    # python3 -m venv DIR makes DIR/bin/python, itself a logging stub; any other python3 call
+    # (python3 -m pip ...) would be the system interpreter and is logged as such
+    _stub(bindir, "python3", logline + f'''
+if [ "$1" = "-m" ] && [ "$2" = "venv" ]; then
+  mkdir -p "$3/bin"; printf '#!/bin/sh\\necho "venv-python $*" >> {log}\\n' > "$3/bin/python"; chmod +x "$3/bin/python"
+fi''')
+    for tool in ("cargo", "pip", "pip3", "chromium", "apt-get"):
+        _stub(bindir, tool, logline)
+    env = {"PATH": f"{bindir}:/usr/bin:/bin", "OPSPACE_VENV": str(venv), "HOME": str(tmp_path)}
+    r = subprocess.run(["bash", os.path.join(ROOT, "scripts", "test.sh")], capture_output=True, text=True,
+                       env=env, timeout=60)
+    assert r.returncode == 0, r.stdout + r.stderr
+    calls = log.read_text().splitlines()
+    print("\n".join(calls))
+    assert calls[0] == f"python3 -m venv {venv}", calls
+    assert f"venv-python -m pip install .[test]" in calls
+    assert "cargo test --workspace" in calls
+    assert calls[-1] == "venv-python -m pytest -q", calls
+    system_pip = [c for c in calls if c.split()[0] in ("pip", "pip3") or c.startswith("python3 -m pip")]
+    assert not system_pip, system_pip
+    assert not any("--upgrade" in c or " -U " in c for c in calls), calls
