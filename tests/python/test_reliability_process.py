@@ -174,6 +174,45 @@ def test_single_ik_releases_the_gil():
     """)
 
 
+def test_trajectories_and_controllers_shared_between_threads():
+    """One Trajectory sampled by four threads while two of them also simulate controllers that
+    track it (and one Robot batches meanwhile): every sample and every log is the one a single
+    thread gets, and no exception of any kind is raised."""
+    expect_ok("""
+        robot = opspace.models.load("panda")
+        q0 = robot.neutral()
+        x0 = robot.frame_pose(q0, "ee")[:3, 3]
+        tr = trajectory.min_jerk(x0, x0 + [0.05, -0.05, 0.05], duration=0.5)
+        ts = np.linspace(0.0, 0.6, 61)
+        ref = [tr.sample(t) for t in ts]
+        def make():
+            return control.operational_space(robot, [control.task("ee", trajectory=tr, law="tracking", kp=400, kv=40)],
+                                             posture=control.posture(q0))
+        log_ref = sim.simulate(robot, make(), q0=q0, duration=0.3)
+        Q = robot.random_configuration(seed=2, n=20000)
+        failures = []
+        def work(k):
+            try:
+                for _ in range(5):
+                    for t, r in zip(ts, ref):
+                        s = tr.sample(t)
+                        assert all(np.array_equal(a, b) for a, b in zip(s, r)), t
+                    if k < 2:
+                        assert np.array_equal(sim.simulate(robot, make(), q0=q0, duration=0.3).q, log_ref.q)
+                    else:
+                        robot.gravity(Q)
+            except BaseException as e:
+                failures.append(f"thread {k}: {type(e).__module__}.{type(e).__name__}: {e}")
+        threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+        for th in threads:
+            th.start()
+        for th in threads:
+            th.join()
+        assert not failures, failures[:3]
+        print("OK")
+    """, timeout=240)
+
+
 # --------------------------------------------------------------------------- fork and pickling
 
 
@@ -182,10 +221,15 @@ def test_fork_after_a_batch():
         robot = opspace.models.load("panda")
         Q = robot.random_configuration(seed=2, n=2000)
         M = robot.mass_matrix(Q)
+        # the IK batch runs on the same pool (its targets in parallel inside one pool job)
+        T = robot.frame_pose(Q[:16], "ee")
+        ik = robot.inverse_kinematics(T, "ee", seed=1)
         pid = os.fork()
         if pid == 0:
             try:
                 ok = np.array_equal(robot.mass_matrix(Q), M)
+                ik_child = robot.inverse_kinematics(T, "ee", seed=1)
+                ok = ok and np.array_equal(ik_child.success, ik.success)
                 os._exit(0 if ok else 3)
             except BaseException:
                 os._exit(4)
