@@ -109,6 +109,47 @@ def test_one_controller_from_two_threads():
 
 
 
+def test_reading_a_controller_while_another_thread_simulates_with_it():
+    """While one thread simulates with a controller (holding its lock, GIL released), the
+    main thread reads the controller (singularity, task_dim, task_state, sense_contacts): it
+    waits for the lock without the GIL, so a third Python thread keeps running (before: the
+    reader held the GIL for the whole simulation and every thread stood still)."""
+    expect_ok("""
+        robot = opspace.models.load("panda")
+        q0 = robot.neutral()
+        x0 = robot.frame_pose(q0, "ee")[:3, 3]
+        c = control.operational_space(robot, [control.task("ee", goal=x0 + [0.05, 0.05, -0.05], kp=400, kv=40)],
+                                      posture=control.posture(q0))
+        stamps, stop = [], threading.Event()
+        def tick():
+            while not stop.is_set():
+                stamps.append(time.monotonic())
+                time.sleep(0.005)
+        box = {}
+        th = threading.Thread(target=lambda: box.setdefault("log", sim.simulate(robot, c, q0=q0, duration=300.0)))
+        tk = threading.Thread(target=tick)
+        tk.start()
+        t0 = time.monotonic()
+        th.start()
+        time.sleep(0.05)
+        calls = 0
+        while th.is_alive():
+            c.singularity(); c.task_dim; c.task_state(); c.sense_contacts(np.zeros((0, 3)))
+            calls += 1
+            time.sleep(0.001)
+        th.join()
+        t1 = time.monotonic()
+        stop.set()
+        tk.join()
+        assert len(box["log"].t) == 300000
+        inside = [t for t in stamps if t0 < t < t1]
+        gap = float(np.max(np.diff([t0] + inside + [t1])))
+        print(f"simulation {t1 - t0:.2f} s, {calls} reads, longest pause of the other thread {gap:.3f} s")
+        assert gap < 0.25 * (t1 - t0), "the other thread stood still while the main thread waited for the controller"
+        print("OK")
+    """, timeout=240)
+
+
 def test_robot_shared_between_threads_during_a_batch():
     expect_ok("""
         robot = opspace.models.load("panda")

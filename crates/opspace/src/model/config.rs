@@ -41,6 +41,14 @@ impl Model {
         q
     }
 
+    /// The middle configuration into `q` (nq): the middle of each bounded 1-dof joint's
+    /// range, else the neutral coordinates ([`super::Joint::middle`]).
+    pub fn middle_configuration_into(&self, q: &mut [f64]) {
+        for j in &self.joints {
+            j.middle(&self.lower, &self.upper, q);
+        }
+    }
+
     /// A configuration drawn uniformly within the limits (seeded). Unbounded
     /// angles are drawn in [-π, π], unbounded positions in [-1, 1] m, a floating
     /// base's position in [-1, 1]³ m and its orientation uniformly on SO(3), with

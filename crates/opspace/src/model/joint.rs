@@ -395,6 +395,19 @@ impl Joint {
         }
     }
 
+    /// The middle coordinates into `q[idx_q..]` (the IK solver's default seed): the middle
+    /// of a bounded 1-dof joint's range, zero clamped into the limits for an unbounded one,
+    /// the identity pose for a floating or ball joint.
+    pub fn middle(&self, lower: &[f64], upper: &[f64], q: &mut [f64]) {
+        let i = self.idx_q;
+        match self.kind {
+            JointKind::Revolute { .. } | JointKind::Continuous { .. } | JointKind::Prismatic { .. } if lower[i].is_finite() && upper[i].is_finite() => {
+                q[i] = 0.5 * (lower[i] + upper[i])
+            }
+            _ => self.neutral(lower, upper, q),
+        }
+    }
+
     /// Random coordinates into `q[idx_q..]`, uniform within the limits: unbounded angles
     /// in [−π, π], unbounded positions in [−1, 1] m, a floating base's position in
     /// [−1, 1]³ m and its orientation uniform on SO(3).

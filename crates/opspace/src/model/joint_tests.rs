@@ -121,3 +121,27 @@ fn transform_after_composes_the_joint_transform() {
         }
     }
 }
+
+/// The middle coordinates: the middle of a bounded range, the neutral ones otherwise (a
+/// unit quaternion for the floating and ball joints, never a zero one).
+#[test]
+fn middle_coordinates_are_valid_for_every_kind() {
+    for j in joints() {
+        let (lo, hi) = (vec![-0.4; j.nq], vec![1.0; j.nq]);
+        let (inf, sup) = (vec![f64::NEG_INFINITY; j.nq], vec![f64::INFINITY; j.nq]);
+        let mut q = vec![9.0; j.nq];
+        let mut neutral = vec![9.0; j.nq];
+        j.middle(&inf, &sup, &mut q);
+        j.neutral(&inf, &sup, &mut neutral);
+        assert_eq!(q, neutral, "{}", j.name);
+        j.middle(&lo, &hi, &mut q);
+        match j.kind {
+            JointKind::Floating | JointKind::Ball => {
+                let k = j.quat_index().unwrap();
+                assert_eq!(&q[k..k + 4], &[1.0, 0.0, 0.0, 0.0], "{}", j.name);
+            }
+            JointKind::Fixed => {}
+            _ => assert!((q[0] - 0.3).abs() < 1e-15, "{}: {q:?}", j.name),
+        }
+    }
+}
