@@ -46,6 +46,28 @@ impl PyController {
     }
 }
 
+/// How often a reader waiting for a controller's lock checks for signals.
+const LOCK_POLL: std::time::Duration = std::time::Duration::from_micros(200);
+
+impl PyController {
+    /// Runs `f` on the controller. A simulation on another thread holds the controller's
+    /// lock for its whole run with the GIL released: wait for the lock without the GIL
+    /// (other Python threads keep running) and honour Ctrl-C while waiting. `f` is short
+    /// (it reads the last tick) and runs with the GIL held.
+    fn with_lock<R>(&self, py: Python<'_>, f: impl FnOnce(&mut dyn Controller) -> R) -> PyResult<R> {
+        loop {
+            match self.inner.try_lock() {
+                Ok(mut c) => return Ok(f(&mut **c)),
+                Err(std::sync::TryLockError::Poisoned(_)) => return Err(invalid("controller: poisoned lock".into())),
+                Err(std::sync::TryLockError::WouldBlock) => {
+                    py.detach(|| std::thread::sleep(LOCK_POLL));
+                    py.check_signals()?;
+                }
+            }
+        }
+    }
+}
+
 #[pymethods]
 impl PyController {
     /// Γ (nv,) at time t and state (q, v) — one control tick.
@@ -69,16 +91,18 @@ impl PyController {
     }
     /// Number of task coordinates logged (x, x_d).
     #[getter]
-    fn task_dim(&self) -> PyResult<usize> {
-        Ok(self.inner.lock().map_err(|_| invalid("controller: poisoned lock".into()))?.task_dim())
+    fn task_dim(&self, py: Python<'_>) -> PyResult<usize> {
+        self.with_lock(py, |c| c.task_dim())
     }
     /// (x, x_d) (task_dim,) each: the task coordinates and their desired values at the
     /// last ``torque`` call (what a simulation logs).
     fn task_state<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
-        let c = self.inner.lock().map_err(|_| invalid("controller: poisoned lock".into()))?;
-        let n = c.task_dim();
-        let (mut x, mut xd) = (vec![0.0; n], vec![0.0; n]);
-        c.task_state(&mut x, &mut xd);
+        let (x, xd) = self.with_lock(py, |c| {
+            let n = c.task_dim();
+            let (mut x, mut xd) = (vec![0.0; n], vec![0.0; n]);
+            c.task_state(&mut x, &mut xd);
+            (x, xd)
+        })?;
         Ok((PyArray1::from_vec(py, x), PyArray1::from_vec(py, xd)))
     }
     /// Gives the controller the measured contact forces (ncontacts, 3): world axes,
@@ -87,8 +111,7 @@ impl PyController {
     fn sense_contacts(&self, forces: &Bound<'_, PyAny>) -> PyResult<()> {
         let m = matrix_arg("forces", forces, None, Some(3))?;
         let f: Vec<Vec3> = (0..m.nrows()).map(|r| Vec3::new(m[(r, 0)], m[(r, 1)], m[(r, 2)])).collect();
-        self.inner.lock().map_err(|_| invalid("controller: poisoned lock".into()))?.sense_contacts(&f);
-        Ok(())
+        self.with_lock(forces.py(), |c| c.sense_contacts(&f))
     }
     /// What the singularity treatment did to each task at the last ``torque`` call: a list
     /// of dicts (task, applied, singular: the number of singular directions, dropped,
@@ -96,7 +119,7 @@ impl PyController {
     /// ratio, ratios, weights: the fraction of each direction's inertia the task kept, the
     /// rest went to the nullspace). Empty for controllers without operational-space tasks.
     fn singularity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let reports = self.inner.lock().map_err(|_| invalid("controller: poisoned lock".into()))?.singularity();
+        let reports = self.with_lock(py, |c| c.singularity())?;
         let out = PyList::empty(py);
         for r in reports {
             let d = pyo3::types::PyDict::new(py);

@@ -5,7 +5,8 @@
 //! configurations), `kinematics`, `dynamics`, `task` (task coordinates,
 //! Jacobians, Λ μ p J̄ N), `ik`, `io` (loaders) on `Robot`; the modules
 //! `linalg`, `representations`, `trajectory`, `control`, `sim`; `defaults` (the
-//! one place of the default options); `convert` (numpy, errors, the one batch runner).
+//! one place of the default options); `convert` (numpy arguments, errors); `batch` (the
+//! one batch runner, and Ctrl-C for every long call); `pickle` (reduce to the building call).
 
 pub mod batch;
 pub mod control;
