@@ -318,6 +318,12 @@ LONG_CALLS = {
     # the reach would end after one run, proven out of reach)
     "ik": ("robot = opspace.models.load('panda'); T = robot.frame_pose(robot.random_configuration(seed=3), 'ee')",
            "robot.inverse_kinematics(T, 'ee', restarts=10**7, time_budget=None, tol_position=1e-300, tol_rotation=1e-300)"),
+    # the main thread waits for a controller that another thread simulates with (its lock is
+    # held for the whole run): the wait honours Ctrl-C too
+    "controller_wait": ("robot = opspace.models.load('panda'); c = control.joint_pd(robot, robot.neutral(), 10.0, 2.0); "
+                        "threading.Thread(target=lambda: sim.simulate(robot, c, q0=robot.neutral(), duration=500.0), daemon=True).start(); "
+                        "time.sleep(0.2)",
+                        "c.torque(0.0, robot.neutral(), np.zeros(7))"),
     "ik_batch": ("robot = opspace.models.load('panda'); T = robot.frame_pose(robot.random_configuration(seed=3, n=64), 'ee')",
                  "robot.inverse_kinematics(T, 'ee', restarts=10**6, time_budget=None, tol_position=1e-300, tol_rotation=1e-300)"),
 }
