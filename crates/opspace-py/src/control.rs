@@ -55,9 +55,15 @@ impl PyController {
     /// (other Python threads keep running) and honour Ctrl-C while waiting. `f` is short
     /// (it reads the last tick) and runs with the GIL held.
     fn with_lock<R>(&self, py: Python<'_>, f: impl FnOnce(&mut dyn Controller) -> R) -> PyResult<R> {
+        let mut c = self.lock(py)?;
+        Ok(f(&mut **c))
+    }
+
+    /// The controller's lock, waited for without the GIL and with Ctrl-C checks.
+    fn lock(&self, py: Python<'_>) -> PyResult<std::sync::MutexGuard<'_, Box<dyn Controller>>> {
         loop {
             match self.inner.try_lock() {
-                Ok(mut c) => return Ok(f(&mut **c)),
+                Ok(c) => return Ok(c),
                 Err(std::sync::TryLockError::Poisoned(_)) => return Err(invalid("controller: poisoned lock".into())),
                 Err(std::sync::TryLockError::WouldBlock) => {
                     py.detach(|| std::thread::sleep(LOCK_POLL));
@@ -79,13 +85,11 @@ impl PyController {
         {
             let (qs, vs) = unsafe { (qa.as_slice()?, va.as_slice()?) };
             let o = unsafe { out.as_slice_mut()? };
-            // wait for the lock without the GIL: a simulation on another thread holds it with the
-            // GIL released, and needs the GIL back to return
-            let r = py.detach(|| match self.inner.lock() {
-                Ok(mut c) => Some(guarded(|| c.torque(t, qs, vs, o))),
-                Err(_) => None,
-            });
-            r.ok_or_else(|| invalid("controller: poisoned lock".into()))?.py()?;
+            // wait for the lock without the GIL (a simulation on another thread holds it with the
+            // GIL released, and needs the GIL back to return), then tick without the GIL
+            let mut guard = self.lock(py)?;
+            let c: &mut dyn Controller = &mut **guard;
+            py.detach(|| guarded(|| c.torque(t, qs, vs, o))).py()?;
         }
         Ok(out)
     }
