@@ -141,9 +141,9 @@ fn unit_scales(diag: &[f64], groups: &[u8], scale: &mut DVector<f64>) {
     let dmax = diag.iter().copied().fold(0.0f64, f64::max);
     for i in 0..m {
         let (mut sum, mut count) = (0.0, 0.0);
-        for k in 0..m {
+        for (k, &d) in diag.iter().enumerate() {
             if group(k) == group(i) {
-                sum += diag[k];
+                sum += d;
                 count += 1.0;
             }
         }
