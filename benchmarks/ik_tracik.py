@@ -21,14 +21,22 @@ tolerance counts as a false success.
   q ← q ⊕ 0.1 v (here clamped into the limits), until ‖e‖ < 1e-5 or 1000 iterations,
   on the first ``--pin-n`` targets (it is pure Python and slow).
 
+Position (3-D) targets: the tip position at as many other random configurations (numpy
+seed + 1), through opspace (both clocks) and the same CLIK loop on the position rows
+(e = p_des − p, the linear rows of the world-aligned frame Jacobian); not TRAC-IK:
+pytracik's ``ik()`` takes no tolerance bounds (TRAC-IK's ``bounds`` twist, which frees
+the rotation, is not exposed). The built-in PUMA 560 and Stanford arm (``--builtin``,
+``opspace.models.load``, frame "ee") have no URDF: opspace alone, pose and position.
+
 The solvers are interleaved: target k goes to each solver in turn (in a random order),
 so that they meet the same machine load. Times per call in Python: wall clock
 (time.perf_counter) and the process's CPU time (time.process_time, every thread: fair to
 TRAC-IK's two threads); medians and 95th percentiles over the targets; ratios are
-opspace / TRAC-IK of the medians. All solvers pay one Python call per target. Last, per
-arm, the success of opspace's defaults on as many position (3-D) targets. Run:
+opspace / TRAC-IK of the medians for poses, opspace / Pinocchio CLIK for positions. All
+solvers pay one Python call per target. Each line ends with the load average (1 min)
+after it. Run:
 
-    python benchmarks/ik_tracik.py [--n 1000] [--pin-n 200] [--arms panda,ur5,...] [--budget 0.005]
+    python benchmarks/ik_tracik.py [--n 1000] [--pin-n 200] [--arms panda,ur5,...] [--builtin puma560,stanford_arm] [--budget 0.005]
 """
 
 import argparse
@@ -53,6 +61,8 @@ ARMS = {
     "xarm7": ("xarm_description/urdf/xarm7.urdf", "link_base", "link_eef"),
     "z1": ("z1_description/urdf/z1.urdf", "link00", "link06"),
 }
+# built-in models (opspace.models.load, frame "ee"), no URDF: opspace alone
+BUILTIN = ["puma560", "stanford_arm"]
 
 
 def rot_err(R, Rd):
@@ -87,31 +97,48 @@ def with_world_root(path):
 
 
 class Arm:
+    """An arm of ARMS (its URDF, for every solver) or a built-in model of opspace.models
+    (BUILTIN: no URDF, so opspace alone), with its pose targets (numpy seed ``seed``) and
+    position targets (seed ``seed + 1``): the tip at uniformly random configurations of
+    the chain within the limits."""
+
     def __init__(self, name, n, seed):
-        rel, self.base, self.tip = ARMS[name]
         self.name = name
-        self.urdf = with_world_root(os.path.join(_erd_root(), rel))
-        self.robot = opspace.Robot.from_urdf(self.urdf)
+        if name in ARMS:
+            rel, self.base, self.tip = ARMS[name]
+            self.urdf = with_world_root(os.path.join(_erd_root(), rel))
+            self.robot = opspace.Robot.from_urdf(self.urdf)
+        else:
+            self.urdf, self.base, self.tip = None, None, "ee"
+            self.robot = opspace.models.load(name)
         # the chain's joints: those whose column of the tip Jacobian is not zero everywhere
         J = self.robot.jacobian(self.robot.random_configuration(seed=1), self.tip)
         self.chain = np.flatnonzero(np.abs(J).sum(axis=0) > 0)
         lo, hi = self.robot.lower_limits, self.robot.upper_limits
         self.lo, self.hi = lo, hi
-        lo_c = np.where(np.isfinite(lo), lo, -np.pi)
-        hi_c = np.where(np.isfinite(hi), hi, np.pi)
-        self.mid = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo_c + hi_c), 0.0)
-        rng = np.random.default_rng(seed)
+        bounded = np.isfinite(lo) & np.isfinite(hi)
+        self.mid = np.where(bounded, 0.5 * (np.where(bounded, lo, 0.0) + np.where(bounded, hi, 0.0)), 0.0)
+        self.targets = self.robot.frame_pose(self.sample(n, seed), self.tip)  # world poses
+        self.positions = self.robot.frame_pose(self.sample(n, seed + 1), self.tip)[:, :3, 3]
+        if self.base is not None:
+            self.T_base = self.robot.frame_pose(self.mid, self.base)  # fixed (the chain starts after it)
+
+    def sample(self, n, seed):
+        lo_c = np.where(np.isfinite(self.lo), self.lo, -np.pi)
+        hi_c = np.where(np.isfinite(self.hi), self.hi, np.pi)
         Q = np.tile(self.mid, (n, 1))
-        Q[:, self.chain] = rng.uniform(lo_c[self.chain], hi_c[self.chain], size=(n, len(self.chain)))
-        self.targets = self.robot.frame_pose(Q, self.tip)  # world poses
-        self.T_base = self.robot.frame_pose(self.mid, self.base)  # fixed (the chain starts after it)
+        Q[:, self.chain] = np.random.default_rng(seed).uniform(lo_c[self.chain], hi_c[self.chain], size=(n, len(self.chain)))
+        return Q
 
     def check(self, q, T, tol_p, tol_r):
-        """FK check of a returned chain configuration q (full nq vector)."""
+        """FK check of a returned configuration q (full nq vector) for a pose T (4, 4) or
+        a position T (3,)."""
         # 1e-6 of slack: TRAC-IK parses the limits in single precision (2π → 6.28318548)
         if np.any(q < self.lo - 1e-6) or np.any(q > self.hi + 1e-6):
             return False
         got = self.robot.frame_pose(q, self.tip)
+        if T.shape == (3,):
+            return np.linalg.norm(got[:3, 3] - T) <= tol_p
         return np.linalg.norm(got[:3, 3] - T[:3, 3]) <= tol_p and rot_err(got[:3, :3], T[:3, :3]) <= tol_r
 
 
@@ -139,7 +166,8 @@ class Tally:
 
 
 def opspace_solver(arm, **kw):
-    """opspace with its defaults (1e-9 m / 1e-9 rad, 5 ms budget), ``kw`` overriding."""
+    """opspace with its defaults (1e-9 m / 1e-9 rad, 5 ms budget), ``kw`` overriding; a
+    pose (4, 4) or a position (3,) target."""
 
     def solve(T):
         r = arm.robot.inverse_kinematics(T, arm.tip, q0=arm.mid, **kw)
@@ -197,7 +225,11 @@ def pin_clik_solver(arm, eps=1e-5, it_max=1000, dt=0.1, damp=1e-12):
     lo, hi = model.lowerPositionLimit, model.upperPositionLimit
     lo_ok, hi_ok = np.isfinite(lo) & (lo > -1e10), np.isfinite(hi) & (hi < 1e10)
 
-    def solve(T):
+    def clamp(q):
+        q = np.where(lo_ok, np.maximum(q, lo), q)
+        return np.where(hi_ok, np.minimum(q, hi), q)
+
+    def solve_pose(T):
         oMdes = pin.SE3(T[:3, :3], T[:3, 3])
         q = to_pin(arm.mid)
         for _ in range(it_max):
@@ -209,15 +241,27 @@ def pin_clik_solver(arm, eps=1e-5, it_max=1000, dt=0.1, damp=1e-12):
             J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
             J = -pin.Jlog6(iMd.inverse()) @ J
             v = -J.T @ np.linalg.solve(J @ J.T + damp * np.eye(6), err)
-            q = pin.integrate(model, q, v * dt)
-            q = np.where(lo_ok, np.maximum(q, lo), q)
-            q = np.where(hi_ok, np.minimum(q, hi), q)
+            q = clamp(pin.integrate(model, q, v * dt))
         return False, False
 
-    return solve
+    def solve_position(p):
+        # the same loop on the position rows: e = p_des − p, J = the linear rows of the
+        # frame Jacobian in world axes (LOCAL_WORLD_ALIGNED)
+        q = to_pin(arm.mid)
+        for _ in range(it_max):
+            pin.framesForwardKinematics(model, data, q)
+            err = p - data.oMf[fid].translation
+            if np.linalg.norm(err) < eps:
+                return True, arm.check(from_pin(q), p, 2e-5, 2e-5)
+            J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
+            v = J.T @ np.linalg.solve(J @ J.T + damp * np.eye(3), err)
+            q = clamp(pin.integrate(model, q, v * dt))
+        return False, False
+
+    return lambda T: (solve_position if T.shape == (3,) else solve_pose)(T)
 
 
-def run_arm(arm, solvers, n_of, seed):
+def run_arm(targets, solvers, n_of, seed):
     """Every target through every solver, interleaved: target k goes to the solvers in a
     random order (seeded), so that all of them meet the same load and each follows each
     other equally often (the solver that runs after the Python CLIK loop finds cold caches:
@@ -227,34 +271,28 @@ def run_arm(arm, solvers, n_of, seed):
     names = list(solvers)
     tallies = {name: Tally() for name in names}
     rng = np.random.default_rng(seed + 2)
-    for k, T in enumerate(arm.targets):
+    for k, T in enumerate(targets):
         for i in rng.permutation(len(names)):
             name = names[i]
-            if k >= n_of.get(name, len(arm.targets)):
+            if k >= n_of.get(name, len(targets)):
                 continue
             (success, checked), wall, cpu = timed(lambda: solvers[name](T))
             tallies[name].add(success, checked, wall, cpu)
     return tallies
 
 
-def position_success(arm, n, seed):
-    """opspace on n position targets (the tip position at random configurations): the
-    fraction solved (FK-checked) with the defaults, one call per target."""
-    rng = np.random.default_rng(seed + 1)
-    lo_c = np.where(np.isfinite(arm.lo), arm.lo, -np.pi)
-    hi_c = np.where(np.isfinite(arm.hi), arm.hi, np.pi)
-    Q = np.tile(arm.mid, (n, 1))
-    Q[:, arm.chain] = rng.uniform(lo_c[arm.chain], hi_c[arm.chain], size=(n, len(arm.chain)))
-    P = arm.robot.frame_pose(Q, arm.tip)[:, :3, 3]
-    ok = false = 0
-    for p in P:
-        r = arm.robot.inverse_kinematics(p, arm.tip, q0=arm.mid)
-        if r.success:
-            got = arm.robot.frame_pose(r.q, arm.tip)[:3, 3]
-            good = np.linalg.norm(got - p) <= 1e-8 and np.all(r.q >= arm.lo) and np.all(r.q <= arm.hi)
-            ok += good
-            false += not good
-    return ok, false
+def report(name, kind, tallies, ref):
+    """One line per solver: success, false successes, wall and CPU median / p95, the
+    median ratios to ``ref`` (TRAC-IK for poses, Pinocchio CLIK for positions, where run),
+    the load average."""
+    load = os.getloadavg()[0]
+    r = tallies.get(ref)
+    for solver, t in tallies.items():
+        wm, w95 = np.median(t.wall), np.percentile(t.wall, 95)
+        cm, c95 = np.median(t.cpu), np.percentile(t.cpu, 95)
+        ratio = f"{'':>16}" if r is None or solver == ref else f"{wm / np.median(r.wall):9.3f} {cm / np.median(r.cpu):6.3f}"
+        print(f"{name:12} {kind:8} {solver:21} {100 * t.ok / t.n:6.1f}% {t.n:5d} {t.false:5d} {1e3 * wm:9.4f} {1e3 * w95:7.3f} {1e3 * cm:9.4f} {1e3 * c95:7.3f} {ratio} {load:5.1f}")
+    sys.stdout.flush()
 
 
 def main():
@@ -262,38 +300,31 @@ def main():
     ap.add_argument("--n", type=int, default=1000)
     ap.add_argument("--pin-n", type=int, default=200, help="targets per arm for the (slow, pure Python) Pinocchio CLIK loop; 0: none")
     ap.add_argument("--arms", default=",".join(ARMS))
+    ap.add_argument("--builtin", default=",".join(BUILTIN), help="built-in models (opspace alone: no URDF for the peers); '' for none")
     ap.add_argument("--seed", type=int, default=13)
     ap.add_argument("--budget", type=float, default=5e-3, help="the time budget of opspace and TRAC-IK (s)")
     a = ap.parse_args()
-    print(f"{a.n} random reachable 6-D targets per arm (seed {a.seed}; Pinocchio CLIK: the first {a.pin_n}); start: middle of the joint ranges;")
-    print(f"budget {1e3 * a.budget:g} ms; solvers interleaved per target; load average at start {os.getloadavg()[0]:.1f}")
-    head = f"{'arm':8} {'solver':18} {'success':>8} {'false':>5} {'wall ms: median':>16} {'p95':>7} {'CPU ms: median':>15} {'p95':>7} {'median / TRAC-IK: wall':>23} {'CPU':>6}"
-    print(head)
-    rows = []
-    for name in a.arms.split(","):
+    print(f"{a.n} random reachable pose (6-D) and position (3-D) targets per arm (seeds {a.seed}, {a.seed + 1}; Pinocchio CLIK: the first {a.pin_n});")
+    print(f"start: middle of the joint ranges; budget {1e3 * a.budget:g} ms; solvers interleaved per target; load average at start {os.getloadavg()[0]:.1f}")
+    print(f"{'arm':12} {'target':8} {'solver':21} {'success':>7} {'n':>5} {'false':>5} {'wall ms':>9} {'p95':>7} {'CPU ms':>9} {'p95':>7} {'ratio: wall':>9} {'CPU':>6} {'load':>5}")
+    print(f"{'':12} {'':8} {'':21} {'':>7} {'':>5} {'':>5} {'median':>9} {'':>7} {'median':>9} {'':>7} {'(medians / TRAC-IK; position: / Pinocchio)':>16}")
+    for name in [x for x in a.arms.split(",") + a.builtin.split(",") if x]:
         arm = Arm(name, a.n, a.seed)
-        solvers = {
-            "opspace (CPU budget)": opspace_solver(arm, time_budget=a.budget, budget_clock="cpu"),
-            "opspace (wall budget)": opspace_solver(arm, time_budget=a.budget, budget_clock="wall"),
-            "TRAC-IK": tracik_solver(arm, a.budget),
-        }
-        n_of = {}
-        if a.pin_n > 0:
-            solvers["Pinocchio CLIK"] = pin_clik_solver(arm)
-            n_of["Pinocchio CLIK"] = min(a.pin_n, a.n)
-        tallies = run_arm(arm, solvers, n_of, a.seed)
-        ref = tallies["TRAC-IK"]
-        for solver, t in tallies.items():
-            wm, w95 = np.median(t.wall), np.percentile(t.wall, 95)
-            cm, c95 = np.median(t.cpu), np.percentile(t.cpu, 95)
-            ratio = "" if solver == "TRAC-IK" else f"{wm / np.median(ref.wall):23.3f} {cm / np.median(ref.cpu):6.3f}"
-            print(f"{name:8} {solver:21} {100 * t.ok / t.n:7.1f}% {t.false:5d} {1e3 * wm:13.4f} {1e3 * w95:7.3f} {1e3 * cm:15.4f} {1e3 * c95:7.3f} {ratio}")
-            rows.append((name, solver, t.ok, t.n, t.false, wm, w95, cm, c95))
-        ok, false = position_success(arm, a.n, a.seed)
-        print(f"{name:8} {'opspace position':21} {100 * ok / a.n:7.1f}% {false:5d}   (3-D targets, defaults)")
-        sys.stdout.flush()
+        for kind, targets in (("pose", arm.targets), ("position", arm.positions)):
+            solvers = {
+                "opspace (CPU budget)": opspace_solver(arm, time_budget=a.budget, budget_clock="cpu"),
+                "opspace (wall budget)": opspace_solver(arm, time_budget=a.budget, budget_clock="wall"),
+            }
+            n_of = {}
+            if arm.urdf is not None:
+                if kind == "pose":  # pytracik's ik() takes no bounds: no position-only targets
+                    solvers["TRAC-IK"] = tracik_solver(arm, a.budget)
+                if a.pin_n > 0:
+                    solvers["Pinocchio CLIK"] = pin_clik_solver(arm)
+                    n_of["Pinocchio CLIK"] = min(a.pin_n, a.n)
+            tallies = run_arm(targets, solvers, n_of, a.seed)
+            report(name, kind, tallies, "TRAC-IK" if kind == "pose" else "Pinocchio CLIK")
     print(f"load average at end {os.getloadavg()[0]:.1f}")
-    return rows
 
 
 if __name__ == "__main__":

@@ -126,3 +126,47 @@ def test_bad_targets_rows_and_weights():
     bad = np.eye(3) * 1.1
     with pytest.raises(opspace.InvalidArgumentError):
         robot.inverse_kinematics(bad, "ee")
+
+
+def test_the_usage_block_of_the_docs_runs():
+    """Every ```python block of docs/inverse_kinematics.md runs (and its asserts hold)."""
+    import os
+    import re
+
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "docs", "inverse_kinematics.md")
+    blocks = re.findall(r"```python\n(.*?)```", open(path, encoding="utf-8").read(), re.S)
+    assert blocks
+    for code in blocks:
+        exec(compile(code, path, "exec"), {})
+
+
+PLANAR_2R = """<robot name="planar_2r">
+  <link name="base"/>
+  <link name="l1"><inertial><mass value="1"/><inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="l2"><inertial><mass value="1"/><inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="ee"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-3.1" upper="3.1" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="0.5" upper="1.0" effort="1" velocity="1"/></joint>
+  <joint name="tip" type="fixed"><parent link="l2"/><child link="ee"/><origin xyz="1 0 0"/></joint>
+</robot>"""
+
+
+def test_out_of_reach_only_beyond_the_reach_otherwise_not_converged():
+    """A planar 2R (links 1 m, 1 m: reach 2 m) with q2 limited to [0.5, 1.0]: a target at
+    1.99 m is within the reach but the limits forbid it (it needs q2 ≈ 0.14): not_converged,
+    with the closest pose the limits allow (q2 at its lower limit, distance √(2 + 2 cos 0.5)),
+    after restarts; a target at 2.5 m is beyond the reach: out_of_reach, no restart, the arm
+    stretched towards it as far as the limits allow."""
+    robot = opspace.Robot.from_urdf_string(PLANAR_2R)
+    assert abs(robot.inverse_kinematics([1.0, 1.0, 0.0], "ee").reach - 2.0) < 1e-12
+    r = robot.inverse_kinematics([1.99, 0.0, 0.0], "ee", time_budget=None, restarts=20)
+    assert not r.success and r.reason == "not_converged" and r.restarts == 20
+    assert abs(r.q[1] - 0.5) < 1e-9
+    assert abs(r.position_residual - (1.99 - np.sqrt(2 + 2 * np.cos(0.5)))) < 1e-6
+    # with the default budget as well
+    assert robot.inverse_kinematics([1.99, 0.0, 0.0], "ee").reason == "not_converged"
+    r = robot.inverse_kinematics([2.5, 0.0, 0.0], "ee")
+    assert r.reason == "out_of_reach" and r.restarts == 0
+    assert abs(r.position_residual - (2.5 - np.sqrt(2 + 2 * np.cos(0.5)))) < 1e-6
