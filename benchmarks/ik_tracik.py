@@ -30,11 +30,13 @@ the rotation, is not exposed). The built-in PUMA 560 and Stanford arm (``--built
 
 The solvers are interleaved: target k goes to each solver in turn (in a random order),
 so that they meet the same machine load. Times per call in Python: wall clock
-(time.perf_counter) and the process's CPU time (time.process_time, every thread: fair to
-TRAC-IK's two threads); medians and 95th percentiles over the targets; ratios are
+(time.perf_counter) and CPU time: the calling thread's (time.thread_time) for opspace
+and Pinocchio, the process's (time.process_time, every thread: fair to TRAC-IK's two
+threads) for TRAC-IK; medians and 95th percentiles over the targets; ratios are
 opspace / TRAC-IK of the medians for poses, opspace / Pinocchio CLIK for positions. All
-solvers pay one Python call per target. Each line ends with the load average (1 min)
-after it. Run:
+solvers pay one Python call per target; the FK check of a success is made after the
+clock stopped (session 3 timed it with the call: ~20 µs more per solver). Each line
+ends with the load average (1 min) after it. Run:
 
     python benchmarks/ik_tracik.py [--n 1000] [--pin-n 200] [--arms panda,ur5,...] [--builtin puma560,stanford_arm] [--budget 0.005]
 """
@@ -142,12 +144,16 @@ class Arm:
         return np.linalg.norm(got[:3, 3] - T[:3, 3]) <= tol_p and rot_err(got[:3, :3], T[:3, :3]) <= tol_r
 
 
-def timed(fn):
-    """(result, wall s, process CPU s) of one call. Process CPU time counts every thread of
-    the process (TRAC-IK runs its two solvers in two threads)."""
-    w0, c0 = time.perf_counter(), time.process_time()
+def timed(fn, cpu_clock):
+    """(result, wall s, CPU s) of one call. ``cpu_clock``: time.thread_time for the solvers
+    that run in the calling thread (opspace's single solve, the Python CLIK loop),
+    time.process_time (every thread of the process) for TRAC-IK, which runs its two solvers
+    in two threads. (The process clock would charge a solver with the CPU time that
+    TRAC-IK's losing thread spends after ik() returned, while it winds down: seen as
+    opspace's CPU median 1.5x its wall median right after TRAC-IK on the Kinova.)"""
+    w0, c0 = time.perf_counter(), cpu_clock()
     out = fn()
-    return out, time.perf_counter() - w0, time.process_time() - c0
+    return out, time.perf_counter() - w0, cpu_clock() - c0
 
 
 class Tally:
@@ -171,7 +177,7 @@ def opspace_solver(arm, **kw):
 
     def solve(T):
         r = arm.robot.inverse_kinematics(T, arm.tip, q0=arm.mid, **kw)
-        return r.success, r.success and arm.check(r.q, T, 1e-8, 1e-8)
+        return r.success, r.q, 1e-8
 
     return solve
 
@@ -188,11 +194,11 @@ def tracik_solver(arm, timeout):
         Tl = Tb_inv @ T  # the target in the base link's frame
         sol = solver.ik(Tl[:3, 3], Tl[:3, :3], seed)
         if sol is None:
-            return False, False
+            return False, None, 0.0
         q = arm.mid.copy()
         q[arm.chain] = sol
         # TRAC-IK's epsilon bounds each twist component by 1e-5: the norm by √3·1e-5
-        return True, arm.check(q, T, 2e-5, 2e-5)
+        return True, q, 2e-5
 
     return solve
 
@@ -237,12 +243,12 @@ def pin_clik_solver(arm, eps=1e-5, it_max=1000, dt=0.1, damp=1e-12):
             iMd = data.oMf[fid].actInv(oMdes)
             err = pin.log(iMd).vector
             if np.linalg.norm(err) < eps:
-                return True, arm.check(from_pin(q), T, 2e-5, 2e-5)
+                return True, from_pin(q), 2e-5
             J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
             J = -pin.Jlog6(iMd.inverse()) @ J
             v = -J.T @ np.linalg.solve(J @ J.T + damp * np.eye(6), err)
             q = clamp(pin.integrate(model, q, v * dt))
-        return False, False
+        return False, None, 0.0
 
     def solve_position(p):
         # the same loop on the position rows: e = p_des − p, J = the linear rows of the
@@ -252,16 +258,16 @@ def pin_clik_solver(arm, eps=1e-5, it_max=1000, dt=0.1, damp=1e-12):
             pin.framesForwardKinematics(model, data, q)
             err = p - data.oMf[fid].translation
             if np.linalg.norm(err) < eps:
-                return True, arm.check(from_pin(q), p, 2e-5, 2e-5)
+                return True, from_pin(q), 2e-5
             J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
             v = J.T @ np.linalg.solve(J @ J.T + damp * np.eye(3), err)
             q = clamp(pin.integrate(model, q, v * dt))
-        return False, False
+        return False, None, 0.0
 
     return lambda T: (solve_position if T.shape == (3,) else solve_pose)(T)
 
 
-def run_arm(targets, solvers, n_of, seed):
+def run_arm(arm, targets, solvers, n_of, seed):
     """Every target through every solver, interleaved: target k goes to the solvers in a
     random order (seeded), so that all of them meet the same load and each follows each
     other equally often (the solver that runs after the Python CLIK loop finds cold caches:
@@ -276,8 +282,10 @@ def run_arm(targets, solvers, n_of, seed):
             name = names[i]
             if k >= n_of.get(name, len(targets)):
                 continue
-            (success, checked), wall, cpu = timed(lambda: solvers[name](T))
-            tallies[name].add(success, checked, wall, cpu)
+            clock = time.process_time if name == "TRAC-IK" else time.thread_time
+            (success, q, tol), wall, cpu = timed(lambda: solvers[name](T), clock)
+            # the FK check after the clock stopped
+            tallies[name].add(success, success and arm.check(q, T, tol, tol), wall, cpu)
     return tallies
 
 
@@ -322,7 +330,7 @@ def main():
                 if a.pin_n > 0:
                     solvers["Pinocchio CLIK"] = pin_clik_solver(arm)
                     n_of["Pinocchio CLIK"] = min(a.pin_n, a.n)
-            tallies = run_arm(targets, solvers, n_of, a.seed)
+            tallies = run_arm(arm, targets, solvers, n_of, a.seed)
             report(name, kind, tallies, "TRAC-IK" if kind == "pose" else "Pinocchio CLIK")
     print(f"load average at end {os.getloadavg()[0]:.1f}")
 

@@ -13,6 +13,11 @@ use opspace::spatial::Vec3;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 
+/// Single solves with a time budget up to this (s, on its clock) run in the calling
+/// thread; longer or unbounded ones (`time_budget=None`) go through `interruptible`, so
+/// that Ctrl-C stops them between restarts.
+const INLINE_BUDGET: f64 = 0.02;
+
 /// The result of `Robot.inverse_kinematics`. For a batch every field is an array
 /// (reason a list) with one entry per target.
 #[pyclass(name = "IkResult", module = "opspace._core", get_all, frozen)]
@@ -292,7 +297,18 @@ impl PyRobot {
         let model = &r.model;
         // the solve runs without the GIL; Ctrl-C stops it between restarts (`interruptible`)
         let mut opts = opts;
-        if batch.is_none() {
+        if batch.is_none() && opts.time_budget.is_some_and(|t| t <= INLINE_BUDGET) {
+            // a short budget bounds the solve: it runs in the calling thread (the GIL
+            // released), without `interruptible`'s hand-off to a pool thread, which cost
+            // 11 µs per call beside a 6 µs solve (position target, Panda), the caller
+            // spinning meanwhile, and 3–6 ms at the 99th percentile on the loaded machine
+            // (the woken worker waits for a core); a Ctrl-C during the solve is raised
+            // right after it
+            let mut ws = IkWorkspace::new(model);
+            let target = &targets[0];
+            rs[0] = r.with_data(|d| py.detach(|| guarded(|| solve_into(model, d, &mut ws, fid, target, &starts, &opts, &mut qs)))).py()?;
+            py.check_signals()?;
+        } else if batch.is_none() {
             let mut ws = IkWorkspace::new(model);
             rs[0] = r.with_data(|d| {
                 interruptible(py, |cancel| {
