@@ -532,9 +532,11 @@ def cmd_bench(args) -> int:
         print("simulator, Panda, the built-in controller in the loop, 1 ms steps: opspace.sim.simulate against a Python loop of "
               "the same controller call + MuJoCo's mj_step (same integrator)")
         print(f"  {'integrator':<10} {'opspace [us/step]':>18} {'mujoco [us/step]':>17} {'opspace/mujoco':>15} {'(range)':>11} {'real-time factor':>17}")
-        for robot, label, ta, tb, rr, _, rtf in sims:
+        for robot, label, ta, tb, rr, _, _rtf in sims:
             integ = label[label.index("(") + 1 : label.index(")")]
-            print(f"  {integ:<10} {ta / 1e3:>18.2f} {tb / 1e3:>17.2f} {rr[0]:>15.2f} {f'({rr[1]:.2f}-{rr[2]:.2f})':>11} {rtf:>17.0f}")
+            # the factor of the printed per-step time (1 ms simulated per ta ns): the rounds'
+            # median of the factors differs from it when the count of rounds is even
+            print(f"  {integ:<10} {ta / 1e3:>18.2f} {tb / 1e3:>17.2f} {rr[0]:>15.2f} {f'({rr[1]:.2f}-{rr[2]:.2f})':>11} {1e6 / ta:>17.0f}")
     print()
     print(f"(measured in {time.perf_counter() - w0:.0f} s; the whole table, Rust and C++ too: scripts/bench.sh)")
     return 0
