@@ -398,6 +398,28 @@ def test_oversized_requests_raise_memory_error(kind):
 
 
 
+def test_a_thread_pool_that_cannot_start_is_a_memory_error():
+    """The first batch of a process starts the thread pool. When the process has no address
+    space left for the threads' stacks, that is an OutOfMemoryError (a MemoryError), not a
+    PanicException; the next batch, with room again, starts the pool and runs."""
+    expect_ok("""
+        r = opspace.models.load("panda")
+        Q = r.random_configuration(seed=1, n=10)
+        vm = int(open("/proc/self/statm").read().split()[0]) * resource.getpagesize()
+        soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+        resource.setrlimit(resource.RLIMIT_AS, (vm + (1 << 20), hard))
+        try:
+            r.mass_matrix(Q)
+            print("the pool started within 1 MiB")  # possible on a machine with small stacks
+        except BaseException as e:
+            assert isinstance(e, MemoryError) and isinstance(e, opspace.Error), type(e).__mro__
+            print(type(e).__name__, e)
+        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+        assert np.array_equal(r.mass_matrix(Q)[3], r.mass_matrix(Q[3]))
+        print("OK")
+    """, timeout=60)
+
+
 def test_large_batch_input_is_not_copied():
     # Q takes 45% of the address space the child may use; a copy of it does not fit beside it
     n = int(0.45 * MEMORY_LIMIT) // (7 * 8)
