@@ -39,23 +39,27 @@ const CHUNKS_PER_THREAD: usize = 8;
 /// The thread pool of the batches, one per process. rayon's global pool does not
 /// survive `fork` (the child has none of its threads and would wait for them
 /// forever): a child makes its own pool on first use, and the parent's is leaked
-/// there (its threads exist only in the parent).
-pub fn pool() -> std::sync::Arc<rayon::ThreadPool> {
+/// there (its threads exist only in the parent). A pool that cannot start (no threads or
+/// address space left for their stacks) is an OutOfMemoryError, and the next call tries again.
+pub fn pool() -> PyResult<std::sync::Arc<rayon::ThreadPool>> {
     use std::sync::{Arc, Mutex};
     static POOL: Mutex<Option<(u32, Arc<rayon::ThreadPool>)>> = Mutex::new(None);
     let pid = std::process::id();
     let mut slot = POOL.lock().unwrap_or_else(|e| e.into_inner());
     if let Some((p, pool)) = slot.as_ref() {
         if *p == pid {
-            return pool.clone();
+            return Ok(pool.clone());
         }
     }
     if let Some(stale) = slot.take() {
         std::mem::forget(stale);
     }
-    let pool = Arc::new(rayon::ThreadPoolBuilder::new().build().expect("a thread pool"));
+    let pool = rayon::ThreadPoolBuilder::new().build().map_err(|e| {
+        error_of_class("OutOfMemoryError", format!("out of memory: the thread pool of the batches cannot start ({e}): no threads or address space left"))
+    })?;
+    let pool = Arc::new(pool);
     *slot = Some((pid, pool.clone()));
-    pool
+    Ok(pool)
 }
 
 /// Runs `work(cancel)` on the pool with the GIL released; the calling thread waits,
@@ -65,7 +69,7 @@ pub fn pool() -> std::sync::Arc<rayon::ThreadPool> {
 /// (KeyboardInterrupt). Panics in `work` are caught (an opspace error).
 pub fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&Cancel) -> opspace::Result<T> + Send) -> PyResult<T> {
     let cancel = Cancel::new();
-    let pool = pool();
+    let pool = pool()?;
     let (tx, rx) = std::sync::mpsc::sync_channel(1);
     let (result, signal) = py.detach(move || {
         let mut signal: Option<PyErr> = None;
@@ -134,7 +138,7 @@ where
     if n == 0 {
         return Ok(Vec::new());
     }
-    let pool = pool();
+    let pool = pool()?;
     let chunk = n.div_ceil(CHUNKS_PER_THREAD * pool.current_num_threads()).max(1);
     let first_failed = AtomicUsize::new(usize::MAX);
     let chunks = interruptible(py, |cancel| {
