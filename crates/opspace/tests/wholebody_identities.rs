@@ -112,6 +112,8 @@ fn supports(m: &Model, d: &Data, _rng: &mut Rng) -> Option<(DMatrix<f64>, DVecto
 #[test]
 fn support_quantities_and_contact_consistent_task_identities() {
     let mut checked = 0;
+    // worst over the trees: |J_s N_s|, |N_s² − N_s|, |N*² − N*|, |Λ* − Λ*ᵀ|/|Λ*|, min eig(Λ*)/max eig(Λ*)
+    let (mut w_jsns, mut w_ns2, mut w_nstar, mut w_asym, mut w_spd) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, f64::INFINITY);
     for seed in 0..SEEDS {
         let m = legged_tree(seed);
         let mut d = Data::new(&m);
@@ -139,6 +141,8 @@ fn support_quantities_and_contact_consistent_task_identities() {
         let ns = &sd.support.nullspace;
         assert!((&js * ns).abs().max() < 1e-9, "seed {seed}: J_s N_s = {:e}", (&js * ns).abs().max());
         assert!((ns * ns - ns).abs().max() < 1e-9, "seed {seed}: N_s idempotent");
+        w_jsns = w_jsns.max((&js * ns).abs().max());
+        w_ns2 = w_ns2.max((ns * ns - ns).abs().max());
         let abar = &sd.a_bar_inv;
         assert!((abar - abar.transpose()).abs().max() < 1e-10 * (1.0 + abar.abs().max()), "seed {seed}: Ā⁻¹ symmetric");
         let ea = a.clone().symmetric_eigen().eigenvalues;
@@ -165,13 +169,21 @@ fn support_quantities_and_contact_consistent_task_identities() {
         constrained_inertia(&factor, &sd, &jt, Regularization::None, &mut td).unwrap();
         let l = &td.lambda;
         assert!((l - l.transpose()).abs().max() < 1e-9 * (1.0 + l.abs().max()), "seed {seed}: Λ* symmetric");
-        assert!(l.clone().symmetric_eigen().eigenvalues.min() > 0.0, "seed {seed}: Λ* positive definite");
+        let el = l.clone().symmetric_eigen().eigenvalues;
+        assert!(el.min() > 0.0, "seed {seed}: Λ* positive definite");
+        w_asym = w_asym.max((l - l.transpose()).abs().max() / l.abs().max());
+        w_spd = w_spd.min(el.min() / el.max());
         // N* = I − J̄* J idempotent, and J Ā⁻¹ N*ᵀ = 0
         let nstar = DMatrix::identity(m.nv, m.nv) - &td.jbar * &jt;
         assert!((&nstar * &nstar - &nstar).abs().max() < 1e-8, "seed {seed}: N* idempotent");
+        w_nstar = w_nstar.max((&nstar * &nstar - &nstar).abs().max() / (1.0 + nstar.abs().max()));
         assert!((&jt * abar * nstar.transpose()).abs().max() < 1e-8 * (1.0 + abar.abs().max()), "seed {seed}: J Ā⁻¹ N*ᵀ = 0");
         checked += 1;
     }
+    println!(
+        "{checked} random floating trees (1 surface + 1 point support, a 3-row task): max |J_s N_s| {w_jsns:.1e}, max |N_s² − N_s| {w_ns2:.1e}, \
+         max |N*² − N*|/(1+|N*|) {w_nstar:.1e}, max |Λ* − Λ*ᵀ|/|Λ*| {w_asym:.1e}, min λ_min(Λ*)/λ_max(Λ*) {w_spd:.1e} (> 0: SPD)"
+    );
     assert!(checked > 20, "only {checked} trees checked");
 }
 
@@ -197,6 +209,8 @@ fn constrained_forward_dynamics(a: &DMatrix<f64>, bg: &DVector<f64>, js: &DMatri
 #[test]
 fn whole_body_torque_gives_the_task_acceleration_the_predicted_forces_and_ignores_the_posture() {
     let mut checked = 0;
+    // worst over the trees: |ẍ − F*|, |ẍ(posture 1) − ẍ(posture 2)|, |Γ₁ − Γ₂| (the postures' torques differ)
+    let (mut w_acc, mut w_post, mut min_dgamma) = (0.0f64, 0.0f64, f64::INFINITY);
     for seed in 0..SEEDS {
         let m = legged_tree(seed);
         let mut rng = Rng::new(1300 + seed);
@@ -245,9 +259,17 @@ fn whole_body_torque_gives_the_task_acceleration_the_predicted_forces_and_ignore
         close(acc1.as_slice(), t.fstar.as_slice(), 1e-6, &format!("seed {seed}: ẍ = F*"));
         close(acc2.as_slice(), acc1.as_slice(), 1e-6, &format!("seed {seed}: ẍ independent of the posture"));
         close((-f1).as_slice(), c1.contact_wrenches.as_slice(), 1e-6, &format!("seed {seed}: predicted wrenches"));
-        assert!((&g1.iter().zip(&g2).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)) > &1e-9, "seed {seed}: the postures should differ");
+        let dgamma = g1.iter().zip(&g2).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(dgamma > 1e-9, "seed {seed}: the postures should differ");
+        w_acc = w_acc.max((&acc1 - &t.fstar).amax() / (1.0 + t.fstar.amax()));
+        w_post = w_post.max((&acc2 - &acc1).amax() / (1.0 + acc1.amax()));
+        min_dgamma = min_dgamma.min(dgamma);
         checked += 1;
     }
+    println!(
+        "{checked} random floating trees (KKT forward dynamics): max |ẍ − F*|/(1+|F*|) {w_acc:.1e}; two postures: max |ẍ₁ − ẍ₂|/(1+|ẍ|) {w_post:.1e} \
+         while their torques differ by ≥ {min_dgamma:.2e}"
+    );
     assert!(checked > 15, "only {checked} trees checked");
 }
 
@@ -266,6 +288,7 @@ fn task_parts(t: &WholeBodyTask) -> (&DMatrix<f64>, &DVector<f64>, &DVector<f64>
 #[test]
 fn three_task_hierarchy_matches_the_dense_projectors_and_every_task_gets_its_acceleration() {
     let mut checked = 0;
+    let (mut w_nstar, mut w_acc) = (0.0f64, 0.0f64);
     for seed in 0..SEEDS {
         let m = legged_tree(seed);
         if m.frame_id("foot2").is_err() {
@@ -337,14 +360,20 @@ fn three_task_hierarchy_matches_the_dense_projectors_and_every_task_gets_its_acc
         p.acceleration(&m, 0.0, &q, &v, &mut opspace::control::opspace_controller::PostureWork::new(n, m.nq), &mut qdd0).unwrap();
         tau += nstar.transpose() * (&bg + &a * qdd0);
         close(w.task_nullspace().as_slice(), nstar.as_slice(), 1e-7, &format!("seed {seed}: N*"));
+        let ns = w.task_nullspace();
+        let idem = (&ns * &ns - &ns).abs().max();
+        assert!(idem < 1e-7 * (1.0 + ns.abs().max()), "seed {seed}: N* of the hierarchy idempotent: {idem:e}");
+        w_nstar = w_nstar.max(idem / (1.0 + ns.abs().max()));
         close(w.tau.as_slice(), tau.as_slice(), 1e-7, &format!("seed {seed}: τ"));
         let (qdd, _) = constrained_forward_dynamics(&a, &bg, js, hs, &gamma);
         for (k, task) in w.tasks.iter().enumerate() {
             let (j, h, fstar) = task_parts(task);
             close((j * &qdd + h).as_slice(), fstar.as_slice(), 1e-6, &format!("seed {seed}: ẍ_{k} = F*_{k}"));
+            w_acc = w_acc.max((j * &qdd + h - fstar).amax() / (1.0 + fstar.amax()));
         }
         checked += 1;
     }
+    println!("{checked} random floating trees, 3 strict priorities: max |N*² − N*|/(1+|N*|) {w_nstar:.1e}, max |ẍ_k − F*_k|/(1+|F*_k|) {w_acc:.1e}");
     assert!(checked > 40, "only {checked} trees checked");
 }
 
