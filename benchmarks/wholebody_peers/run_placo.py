@@ -83,7 +83,9 @@ def main(duration):
 
     log = S.run(controller, plant, base, qj0, duration, h0, com_goal)
     out = S.summarize(log, *S.GAINS["hand"])
-    out["peer"] = "placo " + getattr(placo, "__version__", "")
+    from importlib.metadata import version
+
+    out["peer"] = "placo " + version("placo")
     print(json.dumps(out))
 
 

@@ -24,7 +24,8 @@ def test_talos_stands_reaches_and_absorbs_a_push_in_mujoco():
           f"≥ {m['com_polygon_margin'] * 100:.1f} cm inside the support polygon")
     print(f"  friction: worst contact point |f_t|/(μ f_n) = {m['friction_ratio_max']:.3f}; per-foot margin μ f_n − |f_t| ≥ {m['margin_min'].round(1)} N")
     print(f"  hand: |ε₀| {m['hand_e0'] * 100:.1f} cm, max |ε − ε_ideal| / |ε₀| = {m['hand_vs_ideal'] * 100:.3f} % (limit 2 %)")
-    print(f"  predicted vs measured force per foot: mean {m['force_error_mean'] * 100:.3f} %, max {m['force_error_max'] * 100:.3f} % (limit 5 %)")
+    print(f"  predicted vs measured force per foot: mean {m['force_error_mean'] * 100:.3f} %, max {m['force_error_max'] * 100:.3f} % (limit 5 %; "
+          f"the push and the 0.8 s after it left out, with them max {m['force_error_max_push'] * 100:.1f} %)")
     assert m["base_height_dev"] < 0.02
     assert m["slip_max"] < 1e-3
     assert m["com_polygon_margin"] > 0.0 and m["com_dev_stand"] < 1e-3

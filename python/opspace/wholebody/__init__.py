@@ -235,6 +235,7 @@ def talos_metrics(log, sc=None) -> Dict[str, float]:
     dev = np.linalg.norm(log["err"][stand] - ideal(log, *scene.GAINS["hand"], mask=stand), axis=1)
     quiet = (t > 0.05) & ((t < pt) | (t > pt + pd + 0.8))
     ferr = force_errors(log, quiet)
+    ferr_all = force_errors(log, t > 0.05)
     nan = float("nan")
     com = {}
     if sc is not None:
@@ -252,6 +253,7 @@ def talos_metrics(log, sc=None) -> Dict[str, float]:
         hand_vs_ideal=float(dev.max() / e0) if dev.size else nan,
         force_error_mean=float(ferr.mean()) if ferr.size else nan,
         force_error_max=float(ferr.max()) if ferr.size else nan,
+        force_error_max_push=float(ferr_all.max()) if ferr_all.size else nan,
     )
 
 

@@ -138,7 +138,7 @@ def _talos_summary(m):
         f"{m['com_dev'] * 1e3:.2f} mm with it; at least {m['com_polygon_margin'] * 100:.1f} cm inside the support polygon",
         f"  hand decoupling: |ε₀| = {m['hand_e0'] * 100:.1f} cm, max |ε − ε_ideal| / |ε₀| before the push = {m['hand_vs_ideal'] * 100:.3f} % (limit 2 %)",
         f"  predicted vs MuJoCo-measured force per foot: mean {m['force_error_mean'] * 100:.3f} %, max {m['force_error_max'] * 100:.3f} % "
-        "(push ±1 s left out; limit 5 %)",
+        f"(limit 5 %; the push and the 0.8 s after it left out: with them max {m['force_error_max_push'] * 100:.1f} %)",
     ]
 
 

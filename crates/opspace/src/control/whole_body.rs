@@ -33,7 +33,7 @@ use crate::error::{Error, Result};
 use crate::kinematics;
 use crate::model::Model;
 use crate::spatial::Transform;
-use crate::task::support::{constrained_inertia, reaction_forces, support_quantities, SupportDynamics};
+use crate::task::support::{axpy, constrained_products, dot, reaction_forces, support_quantities, SupportDynamics};
 use crate::task::{Regularization, Regularized, TaskDynamics};
 use nalgebra::{DMatrix, DVector};
 
@@ -80,6 +80,63 @@ pub struct Level {
     pub force: DVector<f64>,
     pub status: Regularized,
     rhs: DVector<f64>,
+    /// The first row of this task in the stack J of all tasks.
+    off: usize,
+    /// C_k (m × M): J_{k|p} = C_k J.
+    c: DMatrix<f64>,
+    /// H_k = G C_kᵀ (M × m), G = J Ā⁻¹ Jᵀ.
+    h: DMatrix<f64>,
+    /// C_kᵀ Λ*_k (M × m).
+    w: DMatrix<f64>,
+    cu: DVector<f64>,
+}
+
+impl Level {
+    fn new(m: usize, n: usize, off: usize, rows: usize) -> Self {
+        Level {
+            jp: DMatrix::zeros(m, n),
+            dynamics: TaskDynamics::new(m, n),
+            force: DVector::zeros(m),
+            status: Regularized::default(),
+            rhs: DVector::zeros(m),
+            off,
+            c: DMatrix::zeros(m, rows),
+            h: DMatrix::zeros(rows, m),
+            w: DMatrix::zeros(rows, m),
+            cu: DVector::zeros(m),
+        }
+    }
+}
+
+/// The stacked tasks' workspace (M = Σ m_k rows): J (M × n), X = Ā⁻¹ Jᵀ (n × M), G = J X
+/// (M × M) and scratch ([`constrained_products`]).
+struct Stack {
+    j: DMatrix<f64>,
+    jt: DMatrix<f64>,
+    y: DMatrix<f64>,
+    pt: DMatrix<f64>,
+    x: DMatrix<f64>,
+    g: DMatrix<f64>,
+    /// J q̈_free(0) (M), then scratch; φ, u (M).
+    a: DVector<f64>,
+    phi: DVector<f64>,
+    u: DVector<f64>,
+}
+
+impl Stack {
+    fn new(rows: usize, n: usize, ms: usize) -> Self {
+        Stack {
+            j: DMatrix::zeros(rows, n),
+            jt: DMatrix::zeros(n, rows),
+            y: DMatrix::zeros(rows, n),
+            pt: DMatrix::zeros(ms, rows),
+            x: DMatrix::zeros(n, rows),
+            g: DMatrix::zeros(rows, rows),
+            a: DVector::zeros(rows),
+            phi: DVector::zeros(rows),
+            u: DVector::zeros(rows),
+        }
+    }
 }
 
 /// The whole-body controller (see the module doc).
@@ -114,6 +171,7 @@ pub struct WholeBodyController {
     gamma0: DVector<f64>,
     qdd0: DVector<f64>,
     posture_ws: super::opspace_controller::PostureWork,
+    stack: Stack,
 }
 
 impl WholeBodyController {
@@ -163,6 +221,7 @@ impl WholeBodyController {
             gamma0: DVector::zeros(n),
             qdd0: DVector::zeros(n),
             posture_ws: super::opspace_controller::PostureWork::new(n, 0),
+            stack: Stack::new(0, n, ms),
         })
     }
 
@@ -178,8 +237,16 @@ impl WholeBodyController {
         if m > free {
             return Err(Error::invalid("tasks", format!("a task of {m} rows does not fit in the {free} dofs the supports and the tasks above leave")));
         }
-        self.levels.push(Level { jp: DMatrix::zeros(m, n), dynamics: TaskDynamics::new(m, n), force: DVector::zeros(m), status: Regularized::default(), rhs: DVector::zeros(m) });
         self.tasks.push(task);
+        // every level's C_k, H_k and the stack have M = Σ m_k rows: sized again (set-up)
+        let rows: usize = self.tasks.iter().map(|t| t.dim()).sum();
+        let mut off = 0;
+        self.levels = self.tasks.iter().map(|t| {
+            let l = Level::new(t.dim(), n, off, rows);
+            off += t.dim();
+            l
+        }).collect();
+        self.stack = Stack::new(rows, n, self.support.ms);
         Ok(self)
     }
 
@@ -221,52 +288,127 @@ impl WholeBodyController {
 }
 
 impl WholeBodyController {
-    /// Step 2 of the module doc for every task: J_{k|p}, Λ*, J̄*, F_k, τ += J_{k|p}ᵀ F_k.
-    /// Needs the supports' quantities, the tasks' update, `bg` and q̈_free(0) in `qdd_free`.
+    /// Step 2 of the module doc for every task, on the stack J of all the tasks' rows:
+    /// with X = Ā⁻¹ Jᵀ and G = J X ([`constrained_products`], one walk of the tree for all
+    /// rows), every J_{k|p} = C_k J is a combination of the rows of J, and
+    ///
+    /// ```text
+    /// C_k = E_k − Σ_{i<k} (J_k J̄*_i) C_i,   J_k J̄*_i = (H_i)_{rows k} Λ*_i,   H_i = G C_iᵀ
+    /// Λ*_k⁻¹ = C_k H_k,   r_k = F*_k − J̇_k q̇ − (J q̈_free(0))_k − Σ_{i<k} (H_i)_{rows k} F_i
+    /// F_k = Λ*_k r_k,   τ = Jᵀ Σ_k C_kᵀ F_k,   J̄*_k = X C_kᵀ Λ*_k
+    /// ```
+    ///
+    /// (E_k selects task k's rows; J_k q̈_free(τ_{<k}) = J_k q̈_free(0) + Σ_{i<k} J_k J̄*_i r_i).
+    /// Everything past G is M × M algebra (Talos: M = 12). J_{k|p} and J̄*_k are written to
+    /// the levels for analysis. Needs the supports' quantities, the tasks' update, and
+    /// q̈_free(0) in `qdd_free`; adds τ to `self.tau`.
     fn hierarchy(&mut self) -> Result<()> {
-        let n = self.estimate.model.nv;
+        if self.levels.is_empty() {
+            return Ok(());
+        }
         let factor = self.estimate.factor()?;
-        let sd = &self.support;
+        let st = &mut self.stack;
+        let rows = st.j.nrows();
+        let n = st.jt.nrows();
+        for (lv, task) in self.levels.iter().zip(&self.tasks) {
+            let (j, _, _, _) = task.parts();
+            st.j.rows_mut(lv.off, j.nrows()).copy_from(j);
+            st.jt.columns_mut(lv.off, j.nrows()).tr_copy_from(j);
+        }
+        constrained_products(&factor, &self.support, &st.j, &st.jt, &mut st.y, &mut st.pt, &mut st.x, &mut st.g)?;
+        for c in 0..rows {
+            st.a[c] = dot(&st.jt.as_slice()[c * n..(c + 1) * n], self.qdd_free.as_slice());
+        }
+        st.phi.fill(0.0);
         for k in 0..self.levels.len() {
             let (done, rest) = self.levels.split_at_mut(k);
             let lv = &mut rest[0];
-            let (j, h, fstar, reg) = self.tasks[k].parts();
-            // J_{k|p} = J_k N*_{k−1} = J_k − Σ_{i<k} (J_k J̄*_i) J_{i|p}
-            lv.jp.copy_from(j);
+            let (_, h, fstar, reg) = self.tasks[k].parts();
+            let (mk, off) = (lv.jp.nrows(), lv.off);
+            // C_k = E_k − Σ_i T_i C_i with T_i = (H_i)_{rows k} Λ*_i, and r_k
+            lv.c.fill(0.0);
+            for r in 0..mk {
+                lv.c[(r, off + r)] = 1.0;
+                lv.rhs[r] = fstar[r] - h[r] - st.a[off + r];
+            }
             for up in done.iter() {
-                let (mk, mi) = (lv.jp.nrows(), up.jp.nrows());
-                for s in 0..mi {
-                    let jbar_s = &up.dynamics.jbar.as_slice()[s * n..(s + 1) * n];
-                    for r in 0..mk {
-                        let c: f64 = j.as_slice()[r..].iter().step_by(mk).zip(jbar_s).map(|(a, b)| a * b).sum();
-                        let src = up.jp.as_slice()[s..].iter().step_by(mi);
-                        lv.jp.as_mut_slice()[r..].iter_mut().step_by(mk).zip(src).for_each(|(d, x)| *d -= c * x);
+                let mi = up.jp.nrows();
+                for r in 0..mk {
+                    for s in 0..mi {
+                        let t: f64 = (0..mi).map(|q| up.h[(off + r, q)] * up.dynamics.lambda[(q, s)]).sum();
+                        for p in 0..up.off + mi {
+                            lv.c[(r, p)] -= t * up.c[(s, p)];
+                        }
+                        lv.rhs[r] -= up.h[(off + r, s)] * up.force[s];
                     }
                 }
             }
-            lv.status = constrained_inertia(&factor, sd, &lv.jp, reg, &mut lv.dynamics)?;
-            // r = F* − J̇q̇ − J q̈_free, F = Λ* r, τ += J_{k|p}ᵀ F, q̈_free += J̄* r
-            lv.rhs.copy_from(fstar);
-            lv.rhs -= h;
-            lv.rhs.gemv(-1.0, j, &self.qdd_free, 1.0);
+            // H_k = G C_kᵀ, Λ*_k⁻¹ = C_k H_k (symmetrized), Λ*_k
+            lv.h.fill(0.0);
+            for r in 0..mk {
+                for p in 0..rows {
+                    let c = lv.c[(r, p)];
+                    if c != 0.0 {
+                        lv.h.column_mut(r).axpy(c, &st.g.column(p), 1.0);
+                    }
+                }
+            }
+            let li = &mut lv.dynamics.lambda_inv;
+            li.gemm(1.0, &lv.c, &lv.h, 0.0);
+            for r in 0..mk {
+                for c in 0..r {
+                    let s = 0.5 * (li[(r, c)] + li[(c, r)]);
+                    li[(r, c)] = s;
+                    li[(c, r)] = s;
+                }
+            }
+            lv.status = crate::task::invert_lambda(reg, &mut lv.dynamics)?;
             lv.force.gemv(1.0, &lv.dynamics.lambda, &lv.rhs, 0.0);
-            self.tau.gemv_tr(1.0, &lv.jp, &lv.force, 1.0);
-            self.qdd_free.gemv(1.0, &lv.dynamics.jbar, &lv.rhs, 1.0);
+            st.phi.gemv_tr(1.0, &lv.c, &lv.force, 1.0);
+            // for analysis: J_{k|p} = C_k J, J̄*_k = X W_k, W_k = C_kᵀ Λ*_k
+            lv.w.gemm_tr(1.0, &lv.c, &lv.dynamics.lambda, 0.0);
+            let (x, jt) = (st.x.as_slice(), st.jt.as_slice());
+            for r in 0..mk {
+                let col = &mut lv.dynamics.jbar.as_mut_slice()[r * n..(r + 1) * n];
+                col.fill(0.0);
+                for p in 0..off + mk {
+                    axpy(col, lv.w[(p, r)], &x[p * n..(p + 1) * n]);
+                }
+                // row r of J_{k|p} = Σ_p C_k[r, p] J[p, :] (st.y as scratch: it is free after the products)
+                let row = &mut st.y.as_mut_slice()[..n];
+                row.fill(0.0);
+                for p in 0..off + mk {
+                    axpy(row, lv.c[(r, p)], &jt[p * n..(p + 1) * n]);
+                }
+                for (i, v) in row.iter().enumerate() {
+                    lv.jp[(r, i)] = *v;
+                }
+            }
+        }
+        for c in 0..rows {
+            axpy(self.tau.as_mut_slice(), st.phi[c], &st.jt.as_slice()[c * n..(c + 1) * n]);
         }
         Ok(())
     }
 
-    /// `v ← N*ᵀ v = v − Σ_k J_{k|p}ᵀ (J̄*_kᵀ v)`, N* after the last task.
-    fn project_nullspace_transpose(levels: &[Level], v: &mut DVector<f64>) {
+    /// `v ← N*ᵀ v = v − Jᵀ Σ_k C_kᵀ Λ*_k C_k (Xᵀ v)`, N* after the last task (the stack's
+    /// J and X of the last [`Self::hierarchy`]).
+    fn project_nullspace_transpose(levels: &mut [Level], st: &mut Stack, v: &mut DVector<f64>) {
+        if levels.is_empty() {
+            return;
+        }
         let n = v.len();
-        for lv in levels {
-            for s in 0..lv.jp.nrows() {
-                let jbar_s = &lv.dynamics.jbar.as_slice()[s * n..(s + 1) * n];
-                let c: f64 = jbar_s.iter().zip(v.iter()).map(|(a, b)| a * b).sum();
-                for i in 0..n {
-                    v[i] -= c * lv.jp[(s, i)];
-                }
-            }
+        for c in 0..st.u.len() {
+            st.u[c] = dot(&st.x.as_slice()[c * n..(c + 1) * n], v.as_slice());
+        }
+        st.phi.fill(0.0);
+        for lv in levels.iter_mut() {
+            // C_k u, then W_k (C_k u) = C_kᵀ Λ*_k C_k u
+            lv.cu.gemv(1.0, &lv.c, &st.u, 0.0);
+            st.phi.gemv(1.0, &lv.w, &lv.cu, 1.0);
+        }
+        for c in 0..st.phi.len() {
+            axpy(v.as_mut_slice(), -st.phi[c], &st.jt.as_slice()[c * n..(c + 1) * n]);
         }
     }
 
@@ -321,7 +463,7 @@ impl Controller for WholeBodyController {
             p.acceleration(&self.estimate.model, t, q, v, &mut self.posture_ws, &mut self.qdd0)?;
             self.gamma0.copy_from(&self.bg);
             self.gamma0.gemv(1.0, &self.estimate.data.dynamics.mass_matrix, &self.qdd0, 1.0);
-            Self::project_nullspace_transpose(&self.levels, &mut self.gamma0);
+            Self::project_nullspace_transpose(&mut self.levels, &mut self.stack, &mut self.gamma0);
             self.tau += &self.gamma0;
         } else if self.tasks.is_empty() {
             let (m, d) = (&self.estimate.model, &mut self.estimate.data);

@@ -303,6 +303,50 @@ impl<'a> AFactor<'a> {
         }
     }
 
+    /// `y ← J L⁻¹` in place from `y` = J (m × n, column-major): the walk of
+    /// [`Self::j_ainv_jt`] without forming J A⁻¹ Jᵀ (for callers that form their own
+    /// products, e.g. with J A⁻¹ from [`Self::y_to_j_ainv`] next).
+    pub fn j_linv(&self, y: &mut [f64], m: usize) {
+        match m {
+            3 => self.j_linv_fixed::<3>(y),
+            6 => self.j_linv_fixed::<6>(y),
+            9 => self.j_linv_fixed::<9>(y),
+            12 => self.j_linv_fixed::<12>(y),
+            _ => {
+                let (l, p) = (self.ltdl.as_slice(), self.dof_parent);
+                let n = self.n();
+                for k in (0..n).rev() {
+                    let (lo, hi) = y.split_at_mut(k * m);
+                    let yk = &hi[..m];
+                    let mut i = p[k];
+                    while i != NONE {
+                        let lki = l[k + i * n];
+                        lo[i * m..i * m + m].iter_mut().zip(yk).for_each(|(a, b)| *a -= lki * b);
+                        i = p[i];
+                    }
+                }
+            }
+        }
+    }
+
+    fn j_linv_fixed<const M: usize>(&self, ys: &mut [f64]) {
+        type V<const M: usize> = nalgebra::SVector<f64, M>;
+        let n = self.n();
+        let (l, p) = (self.ltdl.as_slice(), self.dof_parent);
+        for k in (0..n).rev() {
+            let yk = V::<M>::from_column_slice(&ys[k * M..k * M + M]);
+            let mut i = p[k];
+            while i != NONE {
+                let lki = l[k + i * n];
+                let yi = &mut ys[i * M..i * M + M];
+                let mut v = V::<M>::from_column_slice(yi);
+                v.axpy(-lki, &yk, 1.0);
+                yi.copy_from_slice(v.as_slice());
+                i = p[i];
+            }
+        }
+    }
+
     /// [`Self::j_ainv_jt`] for a task dimension known at compile time: the same
     /// recursion on fixed-size columns, which the compiler unrolls.
     #[inline]
@@ -339,6 +383,8 @@ impl<'a> AFactor<'a> {
         match m {
             6 => self.y_to_j_ainv_fixed::<6>(y),
             3 => self.y_to_j_ainv_fixed::<3>(y),
+            9 => self.y_to_j_ainv_fixed::<9>(y),
+            12 => self.y_to_j_ainv_fixed::<12>(y),
             _ => self.y_to_j_ainv_dyn(y, m),
         }
     }

@@ -236,6 +236,78 @@ pub fn constrained_inertia(factor: &AFactor, sd: &SupportDynamics, j: &DMatrix<f
     Ok(st)
 }
 
+/// X = Ā⁻¹ Jᵀ (n × m) and the Gram matrix G = J Ā⁻¹ Jᵀ (m × m, symmetric) of a stack of
+/// task rows `j` (m × n; `jt` its transpose), with what [`support_quantities`] wrote: the
+/// products a whole strict-priority hierarchy needs, in one walk of the tree for all its
+/// rows. J A⁻¹ = (J L⁻¹) D⁻¹ L⁻ᵀ through the factor, X₀ = (J A⁻¹)ᵀ, Pᵀ = G_sᵀ Jᵀ (m_s × m),
+/// X = X₀ − J̄_s Pᵀ, G = J X; every product on contiguous columns. `y` (m × n) is scratch,
+/// `pt` holds Pᵀ afterwards. O(m (Σ depth + n m_s + n m)); allocates nothing.
+#[allow(clippy::too_many_arguments)]
+pub fn constrained_products(
+    factor: &AFactor,
+    sd: &SupportDynamics,
+    j: &DMatrix<f64>,
+    jt: &DMatrix<f64>,
+    y: &mut DMatrix<f64>,
+    pt: &mut DMatrix<f64>,
+    x: &mut DMatrix<f64>,
+    g: &mut DMatrix<f64>,
+) -> Result<()> {
+    let (m, n, ms) = (j.nrows(), sd.n, sd.ms);
+    if j.ncols() != n || factor.n() != n || jt.shape() != (n, m) {
+        return Err(Error::shape("task Jacobian", format!("(m, {n})"), format!("({}, {})", j.nrows(), j.ncols())));
+    }
+    if y.shape() != (m, n) || pt.shape() != (ms, m) || x.shape() != (n, m) || g.shape() != (m, m) {
+        return Err(Error::shape("constrained products workspace", format!("m = {m}, n = {n}, m_s = {ms}"), "other sizes".to_string()));
+    }
+    if m == 0 {
+        return Ok(());
+    }
+    y.copy_from(j);
+    factor.j_linv(y.as_mut_slice(), m);
+    factor.y_to_j_ainv(y.as_mut_slice(), m);
+    transpose_into(y.as_slice(), m, x.as_mut_slice());
+    let (gs, jbs) = (sd.ainv_jst.as_slice(), sd.support.jbar.as_slice());
+    for c in 0..m {
+        let jc = &jt.as_slice()[c * n..(c + 1) * n];
+        let xc = &mut x.as_mut_slice()[c * n..(c + 1) * n];
+        for r in 0..ms {
+            let p = dot(&gs[r * n..(r + 1) * n], jc);
+            pt[(r, c)] = p;
+            axpy(xc, -p, &jbs[r * n..(r + 1) * n]);
+        }
+    }
+    // G = J X is symmetric (J Ā⁻¹ Jᵀ): its lower triangle, mirrored
+    for b in 0..m {
+        let xb = &x.as_slice()[b * n..(b + 1) * n];
+        for a in b..m {
+            let s = dot(&jt.as_slice()[a * n..(a + 1) * n], xb);
+            g[(a, b)] = s;
+            g[(b, a)] = s;
+        }
+    }
+    Ok(())
+}
+
+/// a · b (four partial sums: vectorized).
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    let mut acc = [0.0; 4];
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
+}
+
+/// y += alpha x.
+pub(crate) fn axpy(y: &mut [f64], alpha: f64, x: &[f64]) {
+    y.iter_mut().zip(x).for_each(|(a, b)| *a += alpha * b);
+}
+
 /// `out` ← the transpose of `a` (column-major with `rows` rows; `out` as long as `a`).
 fn transpose_into(a: &[f64], rows: usize, out: &mut [f64]) {
     let cols = a.len() / rows;
