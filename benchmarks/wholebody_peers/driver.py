@@ -49,6 +49,9 @@ def main():
     ap.add_argument("--tsid", default="/work/venv-tsid/bin/python")
     ap.add_argument("--rounds", type=int, default=3)
     a = ap.parse_args()
+    # the runners run in this folder: interpreters given relative to the caller's
+    for k in ("opspace", "placo", "tsid"):
+        setattr(a, k, os.path.abspath(getattr(a, k)))
     env = dict(os.environ, EXAMPLE_ROBOT_DATA_ROBOTS=erd_robots(a.opspace))
     runs = {
         "opspace": (a.opspace, "run_opspace.py", ["--impl", a.opspace_impl]),

@@ -12,11 +12,12 @@
 //!    ẍ_k = F*_k for every task that keeps full rank, untouched by those below;
 //! 3. the posture `τ += N*ᵀ (Â q̈₀ + b̂ + ĝ)`.
 //!
-//! Steps 2–3 run on thin matrices only (Talos: n = 36, four tasks of 3 rows): N* =
-//! I − Σ_i J̄*_i J_{i|p} is kept as its terms, so J_k N* = J_k − Σ_i (J_k J̄*_i) J_{i|p} and
-//! N*ᵀ γ = γ − Σ_i J_{i|p}ᵀ (J̄*_iᵀ γ); q̈_free is updated by Ā⁻¹ J_{k|p}ᵀ F_k = J̄*_k (Λ*⁻¹ F_k)
-//! = J̄*_k r_k (r_k the task's right-hand side, F_k = Λ* r_k); Ā⁻¹ J_{k|p}ᵀ comes from
-//! [`constrained_inertia`] through the LTDL factor. Nothing n × n is formed per tick.
+//! Steps 2–3 run on thin matrices only (Talos: n = 36, four tasks of 3 rows, M = 12 rows in
+//! all): with the stack J of every task's rows, X = Ā⁻¹ Jᵀ (n × M) and G = J Ā⁻¹ Jᵀ (M × M)
+//! come from [`constrained_products`] (one walk of the tree for all rows); every J_{k|p} is a
+//! combination C_k J of those rows, so Λ*_{k|p}⁻¹ = C_k G C_kᵀ, J_k J̄*_i = (G C_iᵀ)_{rows k} Λ*_i,
+//! the forces, τ = Jᵀ Σ_k C_kᵀ F_k and N*ᵀ γ = γ − Jᵀ Σ_k C_kᵀ Λ*_k C_k Xᵀ γ are M × M algebra
+//! ([`WholeBodyController::hierarchy`]). Nothing n × n is formed per tick.
 //! 4. the actuator torques Γ = τ_j + J_{s,j}ᵀ λ, J_{s,b}ᵀ λ = −τ_b, with the contact wrenches
 //!    chosen by [`super::contact::Distribution`] (internal forces: friction cones, centres of
 //!    pressure); the base's six entries of the output are zero.

@@ -271,6 +271,7 @@ impl<'a> AFactor<'a> {
         match m {
             6 => self.j_ainv_jt_fixed::<6>(y, out),
             3 => self.j_ainv_jt_fixed::<3>(y, out),
+            12 => self.j_ainv_jt_fixed::<12>(y, out),
             _ => self.j_ainv_jt_dyn(y, m, out),
         }
     }

@@ -80,7 +80,14 @@ pub fn support_quantities<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, js: &Matr
     ws.copy_from_slice(sd.y.as_slice());
     factor.y_to_j_ainv(ws, ms);
     transpose_into(ws, ms, out.ainv_jst.as_mut_slice());
-    gemm_small(&mut sd.jbar, 1.0, &out.ainv_jst, &sd.lambda, 0.0);
+    // J̄_s = G_s Λ_s, column by column
+    for c in 0..ms {
+        let col = &mut sd.jbar.as_mut_slice()[c * n..(c + 1) * n];
+        col.fill(0.0);
+        for r in 0..ms {
+            axpy(col, sd.lambda[(r, c)], &out.ainv_jst.as_slice()[r * n..(r + 1) * n]);
+        }
+    }
     let hsv = nalgebra::DVectorView::from_slice(hs, ms);
     out.lambda_h.gemv(1.0, &sd.lambda, &hsv, 0.0);
     out.qdd_support.gemv(-1.0, &sd.jbar, &hsv, 0.0);
