@@ -2,7 +2,7 @@
 :mod:`opspace.wholebody` in MuJoCo, with a progress bar, the issue's numbers as a summary,
 plots (centre of mass over the support polygon, each contact's force with its
 friction-cone margin, the task's tracking against the ideal response) and the 3D animation
-(:func:`opspace.viewer.animate`, the desired path drawn), as the fixed-base demo does."""
+(:func:`animate`: the desired path and the moving target drawn, a floor under the feet)."""
 
 from __future__ import annotations
 
@@ -153,6 +153,45 @@ def _solo12_summary(m):
     ]
 
 
+def animate(robot, t, Q, html, path, targets, fps=30.0):
+    """The 3D animation (self-contained HTML, looping): the robot over (t, Q), the desired
+    path (K, 3) as a line, the target x_d(t) (``targets``: (len(t), 3)) as a red sphere that
+    moves along it, and a floor grid at z = 0 (meshcat's own grid is hidden: in the exported page it
+    is drawn as a band at the camera's height, not under the feet)."""
+    import meshcat.animation as ma
+    import meshcat.geometry as mg
+
+    from .. import viewer
+
+    v = viewer.Viewer(robot)
+    # the path and the target are drawn over the robot (no depth test, after the opaque
+    # meshes): the hand's circle lies inside Talos's gripper, the trunk's line inside Solo's body
+    over = dict(transparent=True, opacity=0.99, depthTest=False)
+    marker = f"{viewer._ROOT}/overlay/target"
+    P = np.asarray(path, dtype=float).reshape(-1, 3).T
+    v.vis[f"{viewer._ROOT}/overlay/desired_path"].set_object(mg.Line(mg.PointsGeometry(P), mg.LineBasicMaterial(color=0x00E5FF, **over)))
+    v.vis[marker].set_object(mg.Mesh(mg.Sphere(0.015), mg.MeshLambertMaterial(color=0xE61A1A, **over)))
+    v.vis["/Grid"].set_property("visible", False)
+    g = np.arange(-1.0, 1.0 + 1e-9, 0.1)
+    floor = np.array([p for x in g for p in ([x, -1.0, 0.0], [x, 1.0, 0.0], [-1.0, x, 0.0], [1.0, x, 0.0])]).T
+    v.vis["/floor"].set_object(mg.LineSegments(mg.PointsGeometry(floor), mg.LineBasicMaterial(color=0xA0A0A0)))
+    idx = v.frame_samples(t, fps)
+    v.set_camera(Q[idx])
+    v.display(Q[idx[0]])
+    anim = ma.Animation(default_framerate=fps)
+    for k, i in enumerate(idx):
+        with anim.at_frame(v.vis, k) as frame:
+            for node, (M, s) in v.scene.placements(Q[i]).items():
+                frame[node].set_transform(M)
+                if s != (1.0, 1.0, 1.0):
+                    frame[node].set_property("scale", "vector3", [float(x) for x in s])
+            T = np.eye(4)
+            T[:3, 3] = targets[i]
+            frame[marker].set_transform(T)
+    v.vis.set_animation(anim, play=True, repetitions=math.inf)
+    return v.save_html(html)
+
+
 def _world_path(points, step):
     return np.asarray(points)[:: max(step, 1)]
 
@@ -178,8 +217,6 @@ def run(name, duration, out, progress=None):
     """Runs the demo of robot ``name`` for ``duration`` s (after 1 s of settling), writes
     ``out``/responses.png, animation.html, log.csv and prints the summary. Returns the
     metrics."""
-    from .. import viewer
-
     print(f"opspace demo: {name} — {ROBOTS[name]}; {scene.SETTLE:g} s settling, then {duration:g} s at 1 kHz in MuJoCo")
     w0 = time.perf_counter()
     if name == "talos":
@@ -189,7 +226,7 @@ def run(name, duration, out, progress=None):
         lines = _talos_summary(m)
         plot = plot_talos
         xd = np.array([sc.circle.sample(t)[0] for t in log["t"][:: max(len(log["t"]) // 400, 1)]])
-        target = sc.h0
+        targets = np.array([sc.circle.sample(t)[0] for t in log["t"]])
     else:
         sc = W.solo12()
         log = W.run_solo12(sc, duration, progress=progress)
@@ -197,11 +234,11 @@ def run(name, duration, out, progress=None):
         lines = _solo12_summary(m)
         plot = plot_solo12
         xd = _world_path(log["xd"], len(log["t"]) // 400)
-        target = log["xd"][0]
+        targets = log["xd"]
     wall = time.perf_counter() - w0
     png, html, csv = (os.path.join(out, f) for f in ("responses.png", "animation.html", "log.csv"))
     plot(sc, log, png)
-    viewer.animate(sc.robot, log["t"], log["q"], out_html=html, repetitions=math.inf, path=xd, target=target)
+    animate(sc.robot, log["t"], log["q"], html, xd, targets)
     _write_csv(csv, sc.robot, log)
     print("summary:")
     for line in lines:
