@@ -14,6 +14,7 @@ import opspace
 from browser import screenshot
 from opspace import viewer
 from opspace import wholebody as W
+from opspace.wholebody import demo
 from test_reliability_first_run import _scene_commands
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
@@ -40,13 +41,15 @@ def _grey(img):
 
 
 def _renders_the_robot(robot, out, tmp_path):
-    """The demo's animation against the same scene (same camera, from the log's q) with the
-    robot taken out: the robot's grey shells are there, and only there."""
+    """The demo's animation against the same scene (same camera, from the log's q, the same
+    floor) with the robot, its path and its target taken out: the robot's grey shells are
+    there, and only there."""
     img = screenshot(out / "animation.html", tmp_path / "demo.png", budget_ms=8000)
     assert img.shape == (600, 800, 3) and img.reshape(-1, 3).std(axis=0).max() > 10, "blank screenshot"
     head = open(out / "log.csv").readline().strip().split(",")
     Q = np.loadtxt(out / "log.csv", delimiter=",", skiprows=1)[:, [head.index(f"q_{i}") for i in range(robot.nq)]]
     v = viewer.Viewer(robot)
+    demo.add_floor(v)
     v.set_camera(Q[:: max(len(Q) // 30, 1)])
     v.vis["opspace"].delete()
     img0 = screenshot(v.save_html(tmp_path / "empty.html"), tmp_path / "empty.png", budget_ms=8000)
@@ -83,6 +86,7 @@ def test_talos_demo_prints_the_issue_numbers_and_writes_plots_log_and_animation(
     assert anim["options"]["repetitions"] >= 1e6
     paths = [c["path"] for c in cmds if c["type"] == "set_object"]
     assert any("target" in p for p in paths) and any("desired_path" in p for p in paths), paths
+    assert any("target" in a["path"] for a in anim["animations"]), "the target does not move with x_d(t)"
     _renders_the_robot(robot, out, tmp_path)
 
 

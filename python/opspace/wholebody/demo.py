@@ -153,6 +153,17 @@ def _solo12_summary(m):
     ]
 
 
+def add_floor(v, half=1.0, step=0.1):
+    """A floor grid (2·half square, lines every ``step`` m) at z = 0 in the viewer ``v``, at
+    ``/floor`` (outside the robot's tree); meshcat's own grid hidden."""
+    import meshcat.geometry as mg
+
+    v.vis["/Grid"].set_property("visible", False)
+    g = np.arange(-half, half + 1e-9, step)
+    pts = np.array([p for x in g for p in ([x, -half, 0.0], [x, half, 0.0], [-half, x, 0.0], [half, x, 0.0])]).T
+    v.vis["/floor"].set_object(mg.LineSegments(mg.PointsGeometry(pts), mg.LineBasicMaterial(color=0xA0A0A0)))
+
+
 def animate(robot, t, Q, html, path, targets, fps=30.0):
     """The 3D animation (self-contained HTML, looping): the robot over (t, Q), the desired
     path (K, 3) as a line, the target x_d(t) (``targets``: (len(t), 3)) as a red sphere that
@@ -171,10 +182,7 @@ def animate(robot, t, Q, html, path, targets, fps=30.0):
     P = np.asarray(path, dtype=float).reshape(-1, 3).T
     v.vis[f"{viewer._ROOT}/overlay/desired_path"].set_object(mg.Line(mg.PointsGeometry(P), mg.LineBasicMaterial(color=0x00E5FF, **over)))
     v.vis[marker].set_object(mg.Mesh(mg.Sphere(0.015), mg.MeshLambertMaterial(color=0xE61A1A, **over)))
-    v.vis["/Grid"].set_property("visible", False)
-    g = np.arange(-1.0, 1.0 + 1e-9, 0.1)
-    floor = np.array([p for x in g for p in ([x, -1.0, 0.0], [x, 1.0, 0.0], [-1.0, x, 0.0], [1.0, x, 0.0])]).T
-    v.vis["/floor"].set_object(mg.LineSegments(mg.PointsGeometry(floor), mg.LineBasicMaterial(color=0xA0A0A0)))
+    add_floor(v)
     idx = v.frame_samples(t, fps)
     v.set_camera(Q[idx])
     v.display(Q[idx[0]])
