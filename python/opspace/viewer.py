@@ -654,9 +654,11 @@ class Viewer:
         for path, (M, s) in self.scene.placements(q).items():
             self.vis[path].set_transform(M @ np.diag([s[0], s[1], s[2], 1.0]))
 
-    def play(self, t, Q, *, fps: float = 30.0, repetitions: int = 1, play: bool = True):
+    def play(self, t, Q, *, fps: float = 30.0, repetitions: int = 1, play: bool = True, each_frame=None):
         """Animate the configurations Q (rows) at the times t, sampled at
-        ``fps`` frames per second of simulated time (nearest sample)."""
+        ``fps`` frames per second of simulated time (nearest sample).
+        ``each_frame(frame, i)``, if given, adds to each animation frame what
+        else moves (``frame[path].set_transform(...)``), i the sample shown."""
         import meshcat.animation as ma
 
         t = np.asarray(t, dtype=float).reshape(-1)
@@ -683,6 +685,8 @@ class Viewer:
                     node.set_transform(M)
                     if s != (1.0, 1.0, 1.0):
                         node.set_property("scale", "vector3", [float(x) for x in s])
+                if each_frame is not None:
+                    each_frame(frame, i)
         self.vis.set_animation(anim, play=play, repetitions=repetitions)
         return idx
 

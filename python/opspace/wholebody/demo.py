@@ -169,7 +169,6 @@ def animate(robot, t, Q, html, path, targets, fps=30.0):
     path (K, 3) as a line, the target x_d(t) (``targets``: (len(t), 3)) as a red sphere that
     moves along it, and a floor grid at z = 0 (meshcat's own grid is hidden: in the exported page it
     is drawn as a band at the camera's height, not under the feet)."""
-    import meshcat.animation as ma
     import meshcat.geometry as mg
 
     from .. import viewer
@@ -183,20 +182,14 @@ def animate(robot, t, Q, html, path, targets, fps=30.0):
     v.vis[f"{viewer._ROOT}/overlay/desired_path"].set_object(mg.Line(mg.PointsGeometry(P), mg.LineBasicMaterial(color=0x00E5FF, **over)))
     v.vis[marker].set_object(mg.Mesh(mg.Sphere(0.015), mg.MeshLambertMaterial(color=0xE61A1A, **over)))
     add_floor(v)
-    idx = v.frame_samples(t, fps)
-    v.set_camera(Q[idx])
-    v.display(Q[idx[0]])
-    anim = ma.Animation(default_framerate=fps)
-    for k, i in enumerate(idx):
-        with anim.at_frame(v.vis, k) as frame:
-            for node, (M, s) in v.scene.placements(Q[i]).items():
-                frame[node].set_transform(M)
-                if s != (1.0, 1.0, 1.0):
-                    frame[node].set_property("scale", "vector3", [float(x) for x in s])
-            T = np.eye(4)
-            T[:3, 3] = targets[i]
-            frame[marker].set_transform(T)
-    v.vis.set_animation(anim, play=True, repetitions=math.inf)
+
+    def at(i):
+        T = np.eye(4)
+        T[:3, 3] = targets[i]
+        return T
+
+    v.vis[marker].set_transform(at(0))
+    v.play(t, Q, fps=fps, repetitions=math.inf, each_frame=lambda frame, i: frame[marker].set_transform(at(i)))
     return v.save_html(html)
 
 

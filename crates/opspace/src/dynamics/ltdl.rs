@@ -336,6 +336,9 @@ impl<'a> AFactor<'a> {
         let (l, p) = (self.ltdl.as_slice(), self.dof_parent);
         for k in (0..n).rev() {
             let yk = V::<M>::from_column_slice(&ys[k * M..k * M + M]);
+            if yk.iter().all(|&v| v == 0.0) {
+                continue;
+            }
             let mut i = p[k];
             while i != NONE {
                 let lki = l[k + i * n];
@@ -353,25 +356,12 @@ impl<'a> AFactor<'a> {
     #[inline]
     fn j_ainv_jt_fixed<const M: usize>(&self, ys: &mut [f64], out: &mut [f64]) {
         type V<const M: usize> = nalgebra::SVector<f64, M>;
-        let n = self.n();
-        let (l, p) = (self.ltdl.as_slice(), self.dof_parent);
+        self.j_linv_fixed::<M>(ys);
+        let (n, l) = (self.n(), self.ltdl.as_slice());
         let mut acc = nalgebra::SMatrix::<f64, M, M>::zeros();
-        for k in (0..n).rev() {
+        for k in 0..n {
             let yk = V::<M>::from_column_slice(&ys[k * M..k * M + M]);
-            if yk.iter().all(|&v| v == 0.0) {
-                continue;
-            }
-            let mut i = p[k];
-            while i != NONE {
-                let lki = l[k + i * n];
-                let yi = &mut ys[i * M..i * M + M];
-                let mut v = V::<M>::from_column_slice(yi);
-                v.axpy(-lki, &yk, 1.0);
-                yi.copy_from_slice(v.as_slice());
-                i = p[i];
-            }
-            let dinv = 1.0 / l[k + k * n];
-            acc.ger(dinv, &yk, &yk, 1.0);
+            acc.ger(1.0 / l[k + k * n], &yk, &yk, 1.0);
         }
         out.copy_from_slice(acc.as_slice());
     }
