@@ -2,7 +2,7 @@
 :mod:`opspace.wholebody` in MuJoCo, with a progress bar, the issue's numbers as a summary,
 plots (centre of mass over the support polygon, each contact's force with its
 friction-cone margin, the task's tracking against the ideal response) and the 3D animation
-(:func:`opspace.viewer.animate`, the desired path drawn), as the fixed-base demo does."""
+(:func:`animate`: the desired path and the moving target drawn, a floor under the feet)."""
 
 from __future__ import annotations
 
@@ -138,7 +138,7 @@ def _talos_summary(m):
         f"{m['com_dev'] * 1e3:.2f} mm with it; at least {m['com_polygon_margin'] * 100:.1f} cm inside the support polygon",
         f"  hand decoupling: |ε₀| = {m['hand_e0'] * 100:.1f} cm, max |ε − ε_ideal| / |ε₀| before the push = {m['hand_vs_ideal'] * 100:.3f} % (limit 2 %)",
         f"  predicted vs MuJoCo-measured force per foot: mean {m['force_error_mean'] * 100:.3f} %, max {m['force_error_max'] * 100:.3f} % "
-        "(push ±1 s left out; limit 5 %)",
+        f"(limit 5 %; the push and the 0.8 s after it left out: with them max {m['force_error_max_push'] * 100:.1f} %)",
     ]
 
 
@@ -151,6 +151,46 @@ def _solo12_summary(m):
         + f" (worst |f_t|/(μ f_n) = {m['friction_ratio_max']:.3f})",
         f"  predicted vs MuJoCo-measured force per foot: mean {m['force_error_mean'] * 100:.3f} %, max {m['force_error_max'] * 100:.3f} % (limit 5 %)",
     ]
+
+
+def add_floor(v, half=1.0, step=0.1):
+    """A floor grid (2·half square, lines every ``step`` m) at z = 0 in the viewer ``v``, at
+    ``/floor`` (outside the robot's tree); meshcat's own grid hidden."""
+    import meshcat.geometry as mg
+
+    v.vis["/Grid"].set_property("visible", False)
+    g = np.arange(-half, half + 1e-9, step)
+    pts = np.array([p for x in g for p in ([x, -half, 0.0], [x, half, 0.0], [-half, x, 0.0], [half, x, 0.0])]).T
+    v.vis["/floor"].set_object(mg.LineSegments(mg.PointsGeometry(pts), mg.LineBasicMaterial(color=0xA0A0A0)))
+
+
+def animate(robot, t, Q, html, path, targets, fps=30.0):
+    """The 3D animation (self-contained HTML, looping): the robot over (t, Q), the desired
+    path (K, 3) as a line, the target x_d(t) (``targets``: (len(t), 3)) as a red sphere that
+    moves along it, and a floor grid at z = 0 (meshcat's own grid is hidden: in the exported page it
+    is drawn as a band at the camera's height, not under the feet)."""
+    import meshcat.geometry as mg
+
+    from .. import viewer
+
+    v = viewer.Viewer(robot)
+    # the path and the target are drawn over the robot (no depth test, after the opaque
+    # meshes): the hand's circle lies inside Talos's gripper, the trunk's line inside Solo's body
+    over = dict(transparent=True, opacity=0.99, depthTest=False)
+    marker = f"{viewer._ROOT}/overlay/target"
+    P = np.asarray(path, dtype=float).reshape(-1, 3).T
+    v.vis[f"{viewer._ROOT}/overlay/desired_path"].set_object(mg.Line(mg.PointsGeometry(P), mg.LineBasicMaterial(color=0x00E5FF, **over)))
+    v.vis[marker].set_object(mg.Mesh(mg.Sphere(0.015), mg.MeshLambertMaterial(color=0xE61A1A, **over)))
+    add_floor(v)
+
+    def at(i):
+        T = np.eye(4)
+        T[:3, 3] = targets[i]
+        return T
+
+    v.vis[marker].set_transform(at(0))
+    v.play(t, Q, fps=fps, repetitions=math.inf, each_frame=lambda frame, i: frame[marker].set_transform(at(i)))
+    return v.save_html(html)
 
 
 def _world_path(points, step):
@@ -178,8 +218,6 @@ def run(name, duration, out, progress=None):
     """Runs the demo of robot ``name`` for ``duration`` s (after 1 s of settling), writes
     ``out``/responses.png, animation.html, log.csv and prints the summary. Returns the
     metrics."""
-    from .. import viewer
-
     print(f"opspace demo: {name} — {ROBOTS[name]}; {scene.SETTLE:g} s settling, then {duration:g} s at 1 kHz in MuJoCo")
     w0 = time.perf_counter()
     if name == "talos":
@@ -189,7 +227,7 @@ def run(name, duration, out, progress=None):
         lines = _talos_summary(m)
         plot = plot_talos
         xd = np.array([sc.circle.sample(t)[0] for t in log["t"][:: max(len(log["t"]) // 400, 1)]])
-        target = sc.h0
+        targets = np.array([sc.circle.sample(t)[0] for t in log["t"]])
     else:
         sc = W.solo12()
         log = W.run_solo12(sc, duration, progress=progress)
@@ -197,11 +235,11 @@ def run(name, duration, out, progress=None):
         lines = _solo12_summary(m)
         plot = plot_solo12
         xd = _world_path(log["xd"], len(log["t"]) // 400)
-        target = log["xd"][0]
+        targets = log["xd"]
     wall = time.perf_counter() - w0
     png, html, csv = (os.path.join(out, f) for f in ("responses.png", "animation.html", "log.csv"))
     plot(sc, log, png)
-    viewer.animate(sc.robot, log["t"], log["q"], out_html=html, repetitions=math.inf, path=xd, target=target)
+    animate(sc.robot, log["t"], log["q"], html, xd, targets)
     _write_csv(csv, sc.robot, log)
     print("summary:")
     for line in lines:
