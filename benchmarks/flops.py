@@ -55,7 +55,7 @@ def structure(urdf, free_flyer, frame):
 
     import run_all
 
-    m = run_all.pin_model(urdf, free_flyer)
+    m = run_all.H.pin_model(urdf, free_flyer)
     fid = m.getFrameId(frame)
     jb = m.frames[fid].parentJoint
     depth = []

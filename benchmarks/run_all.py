@@ -103,6 +103,13 @@ def erd_robots_dir():
 # ---------------------------------------------------------------- builds
 
 
+def niced(cmd):
+    """A build command under `nice -n $BENCH_NICE` (default 10): builds yield the CPU to whatever
+    else runs on a shared machine; the timed runs are never niced."""
+    n = os.environ.get("BENCH_NICE", "10")
+    return ["nice", "-n", n] + cmd if shutil.which("nice") and n != "0" else cmd
+
+
 def build_native(src_dir, build_dir, sources, names, what, force=False):
     """Builds the binaries `names` of src_dir/build.sh into build_dir unless they were built
     from the same sources (build.sh records a hash of its sources); the Python that runs this
@@ -119,7 +126,7 @@ def build_native(src_dir, build_dir, sources, names, what, force=False):
     if force or built != h.hexdigest() or not all(os.path.exists(b) for b in bins):
         log(f"building the {what} benchmark ...")
         env = dict(os.environ, PYTHON=sys.executable)
-        subprocess.run(["bash", os.path.join(src_dir, "build.sh"), build_dir], check=True, env=env)
+        subprocess.run(niced(["bash", os.path.join(src_dir, "build.sh"), build_dir]), check=True, env=env)
     fl = os.path.join(build_dir, "FLAGS")
     return bins, (open(fl).read().strip() if os.path.exists(fl) else "?")
 
@@ -138,7 +145,7 @@ def build_mujoco(force=False):
 def build_rust():
     log("building the opspace bench binary (cargo bench --no-run --bench compare) ...")
     out = subprocess.run(
-        ["cargo", "bench", "-p", "opspace", "--bench", "compare", "--no-run", "--message-format=json"],
+        niced(["cargo", "bench", "-p", "opspace", "--bench", "compare", "--no-run", "--message-format=json"]),
         cwd=ROOT, check=True, stdout=subprocess.PIPE, text=True,
     ).stdout
     exe = None
@@ -179,7 +186,7 @@ def native_commands(impls, robot_args):
     urdf, ff, frame, pin_file, ops_file, mj_xml, mj_file = robot_args
     cmds = {}
     for name, exe in impls.items():
-        if name in ("rust", "base"):
+        if name == "rust" or name.startswith("base"):
             cmds[name] = [exe, "--urdf", urdf] + (["--free-flyer"] if ff else []) + ["--frame", frame, "--inputs", ops_file]
         elif name == "mujoco":
             if mj_xml:
@@ -216,6 +223,8 @@ def native_rounds(impls, robots_args, rounds, budget):
                     if impl not in cmds or op not in IMPL_OPS.get(impl, OPS):
                         continue
                     res = run_native(cmds[impl] + ["--budget", str(budget), "--only", op_args(impl, op)])
+                    if op not in res["results"]:
+                        continue  # an operation that a --baseline-rust binary of an older commit lacks
                     v, c = op_value(impl, op, res)
                     times.setdefault(robot, {}).setdefault(op, {}).setdefault(impl, []).append(v)
                     if c:
@@ -460,23 +469,32 @@ def python_before_after(robots_states, reps, base_python, rounds, tmp):
     return out
 
 
-def before_after_report(times, py_ab):
-    """The before/after tables: the baseline binary ("base") against this build ("rust"), each
-    as a ratio to the fastest Pinocchio build of the same round, and their quotient; the Python
-    rows of both interpreters as ratios to pin."""
+def before_after_report(times, py_ab, baselines=None):
+    """The before/after tables: each baseline binary ("base", "base2", ...: `baselines` maps
+    them to their labels) against this build ("rust"), each as a ratio to the fastest
+    Pinocchio build of the same round, and their quotient; the Python rows of both
+    interpreters as ratios to pin."""
     L = []
-    if any("base" in times[r].get(op, {}) for r in times for op in OPS):
-        L.append("\n## Before / after: Rust core (ratio to the fastest Pinocchio build of the same round)\n")
+    labels = dict(baselines or {"base": "the baseline"})
+    pairs = [(b, "rust", f"before = {label}, after = this build") for b, label in labels.items()]
+    # with several baselines, also each later one against the first (e.g. an older commit
+    # against main: main's own before/after)
+    names = list(labels)
+    pairs += [(b, names[0], f"before = {labels[b]}, after = {labels[names[0]]}") for b in names[1:]]
+    for before, after, title in pairs:
+        if not any(before in times[r].get(op, {}) for r in times for op in OPS):
+            continue
+        L.append(f"\n## Before / after: Rust core, {title} (ratio to the fastest Pinocchio build of the same round)\n")
         L.append("| robot | operation | before / Pinocchio | after / Pinocchio | after / before | before / MuJoCo | after / MuJoCo |")
         L.append("|---|---|---|---|---|---|---|")
         for robot in times:
             for op in OPS:
                 t = times[robot].get(op, {})
-                if "base" not in t:
+                if before not in t or after not in t:
                     continue
-                cells = [ratio_cell(round_ratios(t, "base", PIN_IMPLS)), ratio_cell(round_ratios(t, "rust", PIN_IMPLS)),
-                         ratio_cell(round_ratios(t, "rust", ("base",))), ratio_cell(round_ratios(t, "base", ("mujoco",))),
-                         ratio_cell(round_ratios(t, "rust", ("mujoco",)))]
+                cells = [ratio_cell(round_ratios(t, before, PIN_IMPLS)), ratio_cell(round_ratios(t, after, PIN_IMPLS)),
+                         ratio_cell(round_ratios(t, after, (before,))), ratio_cell(round_ratios(t, before, ("mujoco",))),
+                         ratio_cell(round_ratios(t, after, ("mujoco",)))]
                 L.append(f"| {robot} | {OP_LABEL[op]} | " + " | ".join(cells) + " |")
     if py_ab:
         L.append("\n## Before / after: Python API (ratio opspace / pin, median over subprocess rounds)\n")
@@ -530,8 +548,9 @@ def main():
     ap.add_argument("--py-reps", type=int, default=101)
     ap.add_argument("--out", default=os.path.join(HERE, "RESULTS.md"))
     ap.add_argument("--json", default=None, help="also write the raw numbers here")
-    ap.add_argument("--baseline-rust", default=None, metavar="EXE",
-                    help="a compare bench binary of another commit, run interleaved as one more column (before/after)")
+    ap.add_argument("--baseline-rust", action="append", default=[], metavar="EXE[=LABEL]",
+                    help="a compare bench binary of another commit, run interleaved as one more column (before/after); "
+                         "repeatable (one before/after table each; LABEL names it, e.g. a commit)")
     ap.add_argument("--baseline-python", default=None, metavar="PYTHON",
                     help="a Python whose opspace is another commit's: the Python rows run in subprocesses of both "
                          "interpreters in turn (--py-rounds times), and are reported before/after")
@@ -561,8 +580,12 @@ def main():
         impls.update(cpp)
     if not args.python_only:
         impls["rust"] = os.path.abspath(args.rust) if args.rust else build_rust()
-    if args.baseline_rust and not args.python_only:
-        impls["base"] = os.path.abspath(args.baseline_rust)
+    baselines = {}
+    for k, spec in enumerate(args.baseline_rust if not args.python_only else []):
+        exe, _, label = spec.partition("=")
+        name = "base" if k == 0 else f"base{k + 1}"
+        impls[name] = os.path.abspath(exe)
+        baselines[name] = label or exe
     if not args.skip_mujoco:
         try:
             import mujoco  # noqa: F401
@@ -615,7 +638,7 @@ def main():
         py_rows, batch_rows, tick_rows = H.python_level(robots_states, args.py_reps)
 
     text = report(info, flags, times, conv, instr, py_rows, batch_rows, tick_rows, args.rounds, args.budget, os.getloadavg())
-    text += before_after_report(times, py_ab)
+    text += before_after_report(times, py_ab, baselines)
     print(text)
     with open(args.out, "w") as f:
         f.write(text + "\n")

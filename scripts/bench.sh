@@ -38,7 +38,10 @@ py="$venv/bin/python"
 "$py" -m pip install -q --upgrade pip
 "$py" -m pip install -q "maturin>=1.9.4,<2"
 echo "scripts/bench.sh: building opspace (release) into $venv" >&2
-VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" "$py" -m maturin develop --release -q -E bench >&2
+# Builds run under `nice` (BENCH_NICE, default 10: the machine may be shared; the timed runs are not
+# niced); run_all.py nices its C++ and cargo builds the same way.
+export BENCH_NICE="${BENCH_NICE:-10}"
+VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" nice -n "$BENCH_NICE" "$py" -m maturin develop --release -q -E bench >&2
 
 # One BLAS thread (run_all.py sets it too): a control tick is single-threaded.
 export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
