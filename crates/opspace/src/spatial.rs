@@ -20,64 +20,10 @@ pub fn skew(a: &Vec3) -> Mat3 {
     Mat3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
 
-/// `(sin x, cos x)`, within 2 ulp of the correctly rounded values (at the zeros of sin
-/// and cos: within 8.5e-32 per multiple of π/2 in x), for the joint angles of
-/// the forward pass: about 4× cheaper than `f64::sin_cos` (which is two libm calls, ≈ 110
-/// instructions each, half of a forward pass's time), branch-free, and exact at 0
-/// (`(0, 1)`). The argument is reduced to r ∈ [−π/4, π/4] by the nearest multiple k of
-/// π/2 in three parts (Cody–Waite: k·P1 and k·P2 are exact for |k| < 2^20, so r is
-/// accurate to a few ulp of r), then fdlibm's minimax kernels (`__kernel_sin`,
-/// `__kernel_cos`, error < 1 ulp on that interval) and the quadrant k mod 4 swaps and
-/// signs them. Arguments of magnitude above 10⁵ (and NaN, ±∞) go to `f64::sin_cos`.
-#[inline(always)]
-pub fn sin_cos(x: f64) -> (f64, f64) {
-    if !(x.abs() <= 1.0e5) {
-        return x.sin_cos();
-    }
-    const TWO_OVER_PI: f64 = 6.366_197_723_675_813_824_33e-1;
-    // π/2 = P1 + P2 + P3: P1 and P2 have 33 significant bits (fdlibm's pio2_1, pio2_2)
-    const P1: f64 = 1.570_796_326_734_125_614_17;
-    const P2: f64 = 6.077_100_506_303_965_976_60e-11;
-    const P3: f64 = 2.022_266_248_795_950_631_54e-21;
-    // round to nearest without SSE4.1's roundsd: 1.5·2^52 + y has no fraction bits left
-    const SHIFT: f64 = 6_755_399_441_055_744.0;
-    let t = x * TWO_OVER_PI + SHIFT;
-    let kf = t - SHIFT;
-    let quadrant = t.to_bits(); // its low bits are k (two's complement, mod 2^51)
-    let r = ((x - kf * P1) - kf * P2) - kf * P3;
-    let z = r * r;
-    // fdlibm __kernel_sin(r, 0) and __kernel_cos(r, 0)
-    const S1: f64 = -1.666_666_666_666_663_243_48e-1;
-    const S2: f64 = 8.333_333_333_322_489_461_24e-3;
-    const S3: f64 = -1.984_126_982_985_794_931_34e-4;
-    const S4: f64 = 2.755_731_370_707_006_767_89e-6;
-    const S5: f64 = -2.505_076_025_340_686_341_95e-8;
-    const S6: f64 = 1.589_690_995_211_550_102_21e-10;
-    const C1: f64 = 4.166_666_666_666_660_190_37e-2;
-    const C2: f64 = -1.388_888_888_887_410_957_49e-3;
-    const C3: f64 = 2.480_158_728_947_672_941_78e-5;
-    const C4: f64 = -2.755_731_435_139_066_330_35e-7;
-    const C5: f64 = 2.087_572_321_298_174_827_90e-9;
-    const C6: f64 = -1.135_964_755_778_819_482_65e-11;
-    let ps = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
-    let s = r + (z * r) * (S1 + z * ps);
-    let pc = z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    let c = w + (((1.0 - w) - hz) + z * pc);
-    // quadrant k mod 4: (s, c), (c, −s), (−s, −c), (−c, s)
-    let swap = 0u64.wrapping_sub(quadrant & 1); // all ones for odd k
-    let (sb, cb) = (s.to_bits(), c.to_bits());
-    let sin_bits = (sb & !swap) | (cb & swap);
-    let cos_bits = (cb & !swap) | ((sb ^ (1 << 63)) & swap);
-    let sign = (quadrant & 2) << 62; // k mod 4 ∈ {2, 3}: both negated
-    (f64::from_bits(sin_bits ^ sign), f64::from_bits(cos_bits ^ sign))
-}
-
 /// Rotation of angle `angle` about the unit axis `axis` (Rodrigues).
 #[inline]
 pub fn axis_angle(axis: &Vec3, angle: f64) -> Mat3 {
-    let (s, c) = sin_cos(angle);
+    let (s, c) = angle.sin_cos();
     rotation_sin_cos(axis, s, c)
 }
 

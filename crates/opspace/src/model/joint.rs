@@ -25,7 +25,7 @@ use super::axis::{rotate_about, world_axis};
 use super::{JointSpec, Model};
 use crate::error::{Error, Result};
 use crate::rng::Rng;
-use crate::spatial::{log_so3, quat_exp, quat_mul, quat_to_rot, sin_cos, Force, Motion, Transform, Vec3};
+use crate::spatial::{log_so3, quat_exp, quat_mul, quat_to_rot, Force, Motion, Transform, Vec3};
 
 /// The kind of a joint (one closed enum).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -241,7 +241,7 @@ impl Joint {
         let p = &self.placement;
         match self.kind {
             JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
-                let (s, c) = sin_cos(q[self.idx_q]);
+                let (s, c) = q[self.idx_q].sin_cos();
                 let li = Transform { rot: rotate_about(&p.rot, self.axis_kind, &axis, s, c), trans: p.trans };
                 let placed = self.placement_rotation.after(&parent.rot, &p.rot);
                 let o = Transform { rot: rotate_about(&placed, self.axis_kind, &axis, s, c), trans: parent.rot * p.trans + parent.trans };
@@ -265,7 +265,7 @@ impl Joint {
         let p = &self.placement;
         match self.kind {
             JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
-                let (s, c) = sin_cos(q[self.idx_q]);
+                let (s, c) = q[self.idx_q].sin_cos();
                 Transform { rot: rotate_about(&p.rot, self.axis_kind, &axis, s, c), trans: p.trans }
             }
             JointKind::Prismatic { axis } => Transform { rot: p.rot, trans: p.trans + p.rot * (axis * q[self.idx_q]) },
