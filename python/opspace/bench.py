@@ -206,11 +206,14 @@ def per_call_cases(rb, m, d, frame, pst, ost):
     runs, diff(opspace result, pin result)) of each per-call row."""
     import pinocchio as pin
 
-    from opspace.interop.pinocchio import JointMap
+    try:
+        from opspace.interop.pinocchio import JointMap
 
+        vi = JointMap(rb, m).vperm
+    except ImportError:  # an older opspace (a --baseline-python of run_all.py): no check of the results
+        vi = None
     LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     fid = m.getFrameId(frame)
-    vi = JointMap(rb, m).vperm
     Qp, Vp, Ap, Tp = pst
     Qo, Vo, Ao, To = ost
 
@@ -219,19 +222,19 @@ def per_call_cases(rb, m, d, frame, pst, ost):
         return pin.updateFramePlacement(m, d, fid).homogeneous
 
     def vec_diff(o, p):
-        return np.abs(np.asarray(o) - np.asarray(p)[vi]).max()
+        return float("nan") if vi is None else np.abs(np.asarray(o) - np.asarray(p)[vi]).max()
 
     cases = [
         ("frame pose (4×4)", rb.frame_pose, [(q, frame) for q in Qo], pin_pose, [(q,) for q in Qp],
          "pin: forwardKinematics + updateFramePlacement + .homogeneous", lambda o, p: np.abs(o - p).max()),
         ("frame Jacobian", rb.jacobian, [(q, frame) for q in Qo],
          lambda q: pin.computeFrameJacobian(m, d, q, fid, LWA), [(q,) for q in Qp],
-         "pin: computeFrameJacobian(LOCAL_WORLD_ALIGNED)", lambda o, p: np.abs(o - np.asarray(p)[:, vi]).max()),
+         "pin: computeFrameJacobian(LOCAL_WORLD_ALIGNED)", lambda o, p: float("nan") if vi is None else np.abs(o - np.asarray(p)[:, vi]).max()),
     ]
     if hasattr(rb, "mass_matrix"):
         cases += [
             ("mass matrix", rb.mass_matrix, [(q,) for q in Qo], lambda q: pin.crba(m, d, q), [(q,) for q in Qp],
-             "pin: crba, upper triangle only (not symmetrised)", lambda o, p: np.abs(o - _sym(p)[np.ix_(vi, vi)]).max()),
+             "pin: crba, upper triangle only (not symmetrised)", lambda o, p: float("nan") if vi is None else np.abs(o - _sym(p)[np.ix_(vi, vi)]).max()),
             ("inverse dynamics", rb.inverse_dynamics, list(zip(Qo, Vo, Ao)), lambda q, v, a: pin.rnea(m, d, q, v, a),
              list(zip(Qp, Vp, Ap)), "pin: rnea", vec_diff),
             ("forward dynamics", rb.forward_dynamics, list(zip(Qo, Vo, To)), lambda q, v, t: pin.aba(m, d, q, v, t),
