@@ -271,6 +271,7 @@ impl<'a> AFactor<'a> {
         match m {
             6 => self.j_ainv_jt_fixed::<6>(y, out),
             3 => self.j_ainv_jt_fixed::<3>(y, out),
+            12 => self.j_ainv_jt_fixed::<12>(y, out),
             _ => self.j_ainv_jt_dyn(y, m, out),
         }
     }
@@ -303,14 +304,36 @@ impl<'a> AFactor<'a> {
         }
     }
 
-    /// [`Self::j_ainv_jt`] for a task dimension known at compile time: the same
-    /// recursion on fixed-size columns, which the compiler unrolls.
-    #[inline]
-    fn j_ainv_jt_fixed<const M: usize>(&self, ys: &mut [f64], out: &mut [f64]) {
+    /// `y ← J L⁻¹` in place from `y` = J (m × n, column-major): the walk of
+    /// [`Self::j_ainv_jt`] without forming J A⁻¹ Jᵀ (for callers that form their own
+    /// products, e.g. with J A⁻¹ from [`Self::y_to_j_ainv`] next).
+    pub fn j_linv(&self, y: &mut [f64], m: usize) {
+        match m {
+            3 => self.j_linv_fixed::<3>(y),
+            6 => self.j_linv_fixed::<6>(y),
+            9 => self.j_linv_fixed::<9>(y),
+            12 => self.j_linv_fixed::<12>(y),
+            _ => {
+                let (l, p) = (self.ltdl.as_slice(), self.dof_parent);
+                let n = self.n();
+                for k in (0..n).rev() {
+                    let (lo, hi) = y.split_at_mut(k * m);
+                    let yk = &hi[..m];
+                    let mut i = p[k];
+                    while i != NONE {
+                        let lki = l[k + i * n];
+                        lo[i * m..i * m + m].iter_mut().zip(yk).for_each(|(a, b)| *a -= lki * b);
+                        i = p[i];
+                    }
+                }
+            }
+        }
+    }
+
+    fn j_linv_fixed<const M: usize>(&self, ys: &mut [f64]) {
         type V<const M: usize> = nalgebra::SVector<f64, M>;
         let n = self.n();
         let (l, p) = (self.ltdl.as_slice(), self.dof_parent);
-        let mut acc = nalgebra::SMatrix::<f64, M, M>::zeros();
         for k in (0..n).rev() {
             let yk = V::<M>::from_column_slice(&ys[k * M..k * M + M]);
             if yk.iter().all(|&v| v == 0.0) {
@@ -325,8 +348,20 @@ impl<'a> AFactor<'a> {
                 yi.copy_from_slice(v.as_slice());
                 i = p[i];
             }
-            let dinv = 1.0 / l[k + k * n];
-            acc.ger(dinv, &yk, &yk, 1.0);
+        }
+    }
+
+    /// [`Self::j_ainv_jt`] for a task dimension known at compile time: the same
+    /// recursion on fixed-size columns, which the compiler unrolls.
+    #[inline]
+    fn j_ainv_jt_fixed<const M: usize>(&self, ys: &mut [f64], out: &mut [f64]) {
+        type V<const M: usize> = nalgebra::SVector<f64, M>;
+        self.j_linv_fixed::<M>(ys);
+        let (n, l) = (self.n(), self.ltdl.as_slice());
+        let mut acc = nalgebra::SMatrix::<f64, M, M>::zeros();
+        for k in 0..n {
+            let yk = V::<M>::from_column_slice(&ys[k * M..k * M + M]);
+            acc.ger(1.0 / l[k + k * n], &yk, &yk, 1.0);
         }
         out.copy_from_slice(acc.as_slice());
     }
@@ -339,6 +374,8 @@ impl<'a> AFactor<'a> {
         match m {
             6 => self.y_to_j_ainv_fixed::<6>(y),
             3 => self.y_to_j_ainv_fixed::<3>(y),
+            9 => self.y_to_j_ainv_fixed::<9>(y),
+            12 => self.y_to_j_ainv_fixed::<12>(y),
             _ => self.y_to_j_ainv_dyn(y, m),
         }
     }
