@@ -161,9 +161,9 @@ fn unit_scales(diag: &[f64], groups: &[u8], scale: &mut DVector<f64>) {
 /// group, so μ_max ≥ 1), and compares M with the reference otherwise — for a lower-priority
 /// task, M is its Λ⁻¹ in the nullspace of the tasks above and the reference its own Λ⁻¹, so a
 /// task the higher ones leave no room for is singular even when it has one row.
-/// When the smallest eigenvalue of C is above `t.engages_below()`·max(tr C, 1) (which bounds
-/// max(μ_max, 1)), every ratio is above the threshold and C⁻¹ comes from a Cholesky
-/// factorization, unchanged. Otherwise C = Σ μ_i w_i w_iᵀ (Jacobi) and
+/// C is factored once (Cholesky) and inverted; when the norms of C and C⁻¹ prove that every
+/// ratio is at or above `t.engages_below()` ([`no_ratio_below`]), that C⁻¹ is the result,
+/// unchanged. Otherwise C = Σ μ_i w_i w_iᵀ (Jacobi) and
 /// `out` = S (Σ f(μ_i) w_i w_iᵀ) S with f from the treatment; a zero group gets nothing.
 /// Writes `out`, the workspace and its directions. Allocates nothing.
 /// Errors: invalid parameters, shapes.
@@ -196,21 +196,56 @@ pub fn treated_spd_inverse(
             ws.c[(r, c)] = s[r] * m_in[(r, c)] * s[c];
         }
     }
-    let trace: f64 = (0..m).map(|i| ws.c[(i, i)]).sum();
-    let floor = t.engages_below() * trace.max(1.0);
-    // the fast, unchanged case: λ_min(C) > floor ≥ threshold·max(μ_max, 1) (Cholesky of C − floor·I)
+    // the fast, unchanged case: one factorization of C, and the proof of `no_ratio_below`
     ws.vectors.copy_from(&ws.c);
-    for i in 0..m {
-        ws.vectors[(i, i)] -= floor;
-    }
-    if trace > 0.0 && super::cholesky::cholesky(ws.vectors.as_mut_slice(), m, 0.0).is_ok() {
-        ws.vectors.copy_from(&ws.c);
-        super::cholesky::cholesky(ws.vectors.as_mut_slice(), m, 0.0).map_err(|p| Error::Singular(format!("equilibrated matrix: Cholesky pivot {} = {:e}", p.0, p.1)))?;
+    if super::cholesky::cholesky(ws.vectors.as_mut_slice(), m, 0.0).is_ok() {
         super::cholesky::cholesky_inverse(ws.vectors.as_mut_slice(), m, out.as_mut_slice());
-        scale_both_sides(out, s);
-        return Ok(report_regular(ws));
+        if no_ratio_below(t.engages_below(), &ws.c, out) {
+            scale_both_sides(out, s);
+            return Ok(report_regular(ws));
+        }
     }
     treat_by_eigen(t, ws, out)
+}
+
+/// An upper bound of the spectral radius of the symmetric X: min(‖X‖_F, ‖X‖_∞), the
+/// Frobenius norm (√Σλ_i² ≥ max |λ_i|) and the largest absolute row sum (an induced norm,
+/// so ≥ every |λ_i|; Gershgorin). The Frobenius norm is at most √m max |λ_i|, where the
+/// trace (the former bound, Σ μ_i for C positive semi-definite) can be m μ_max.
+fn spectral_radius_bound(x: &DMatrix<f64>) -> f64 {
+    let m = x.nrows();
+    let (mut frobenius2, mut row_sum_max) = (0.0f64, 0.0f64);
+    for r in 0..m {
+        let mut row_sum = 0.0;
+        for c in 0..m {
+            let v = x[(r, c)];
+            frobenius2 += v * v;
+            row_sum += v.abs();
+        }
+        row_sum_max = row_sum_max.max(row_sum);
+    }
+    frobenius2.sqrt().min(row_sum_max)
+}
+
+/// Whether every ratio r_i = μ_i / max(μ_max, 1) of the eigenvalues μ_i of C is ≥ `tau`,
+/// proved from C and its inverse Z = C⁻¹ (C positive definite: its Cholesky factorization
+/// succeeded), without the eigen-decomposition.
+///
+/// Proof. Z is symmetric positive definite with eigenvalues 1/μ_i, so its largest is
+/// 1/μ_min ≤ β_Z := [`spectral_radius_bound`](Z), i.e. μ_min ≥ 1/β_Z; and
+/// μ_max ≤ β_C := [`spectral_radius_bound`](C). Hence, for every i,
+/// r_i ≥ μ_min / max(μ_max, 1) ≥ 1 / (β_Z · max(β_C, 1)),
+/// and 1 ≥ τ · β_Z · max(β_C, 1) gives r_i ≥ τ for all i. No treatment then engages: the
+/// blended weight is 1 for r ≥ upper = τ, the adaptive damping k(r_min) = 0 for
+/// r_min ≥ threshold = τ, and the truncation keeps every direction with r ≥ threshold; the
+/// treated inverse of C is Σ w_i w_iᵀ / μ_i = C⁻¹, the Z already computed. The condition is
+/// sufficient only: a false "no" (bounds up to √m too large) costs the eigen path, never a
+/// skipped treatment. In floating point Z carries a relative error of order κ(C)·ε (≤ 10⁻¹²
+/// near τ = 10⁻³), so a state within that of the threshold may be classified either way,
+/// as it may by the eigen path's own rounding.
+fn no_ratio_below(tau: f64, c: &DMatrix<f64>, z: &DMatrix<f64>) -> bool {
+    let (beta_c, beta_z) = (spectral_radius_bound(c), spectral_radius_bound(z));
+    tau * beta_z * beta_c.max(1.0) <= 1.0
 }
 
 fn scale_both_sides(out: &mut DMatrix<f64>, s: &DVector<f64>) {
@@ -294,4 +329,105 @@ fn treat_by_eigen(t: SpdTreatment, ws: &mut SpdTreatmentWork, out: &mut DMatrix<
         weights[col] = weight(values[i]);
     }
     Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    const GROUPS: [u8; 6] = [0, 0, 0, 1, 1, 1];
+    const TREATMENTS: [SpdTreatment; 3] = [
+        SpdTreatment::Blended { lower: 1e-4, upper: 1e-3 },
+        SpdTreatment::Damped { threshold: 1e-3, k: 1e-3 },
+        SpdTreatment::Truncated { threshold: 1e-3 },
+    ];
+
+    /// Q diag(d) Qᵀ with random orthogonal Q.
+    fn with_spectrum(rng: &mut Rng, d: &[f64]) -> DMatrix<f64> {
+        let m = d.len();
+        let q = DMatrix::from_fn(m, m, |_, _| rng.normal()).qr().q();
+        &q * DMatrix::from_diagonal(&DVector::from_column_slice(d)) * q.transpose()
+    }
+
+    /// The eigen path on the same equilibrated C as `treated_spd_inverse` (which leaves
+    /// `ws.c` and `ws.scale` as they were when it returns).
+    fn full_path(t: SpdTreatment, ws: &mut SpdTreatmentWork) -> (DMatrix<f64>, SpdTreatmentReport) {
+        let m = ws.c.nrows();
+        let mut out = DMatrix::zeros(m, m);
+        let r = treat_by_eigen(t, ws, &mut out).unwrap();
+        (out, r)
+    }
+
+    #[test]
+    fn quick_path_equals_full_path_where_it_is_taken() {
+        let mut rng = Rng::new(11);
+        let mut quick = 0;
+        for case in 0..400 {
+            // smallest ratio from 1 down to 10⁻⁴ (both sides of the threshold), unequal groups
+            let smallest = 10f64.powf(-4.0 * (case as f64 / 400.0));
+            let d: Vec<f64> = (0..6).map(|i| if i == 0 { 1.0 } else if i == 5 { smallest } else { smallest.powf(rng.uniform()) }).collect();
+            let mut m = with_spectrum(&mut rng, &d);
+            let g = DMatrix::from_diagonal(&DVector::from_fn(6, |i, _| if i < 3 { 1.0 } else { 30.0 }));
+            m = &g * m * &g;
+            for t in TREATMENTS {
+                let mut ws = SpdTreatmentWork::new(6);
+                let mut out = DMatrix::zeros(6, 6);
+                let r = treated_spd_inverse(&m, None, &GROUPS, t, &mut ws, &mut out).unwrap();
+                if r.min_ratio.is_some() {
+                    continue; // the eigen path ran
+                }
+                quick += 1;
+                let (full, rf) = full_path(t, &mut ws);
+                assert!(!rf.applied && rf.singular == 0 && rf.dropped == 0, "case {case} {t:?}: the quick path skipped a treatment ({rf:?})");
+                assert!(rf.min_ratio.unwrap() >= t.engages_below());
+                let err = (&out - &full).abs().max() / full.abs().max();
+                assert!(err < 1e-10, "case {case} {t:?}: quick and full paths differ by {err:e}");
+            }
+        }
+        assert!(quick > 300, "the quick path ran on only {quick} of 1200 cases");
+    }
+
+    #[test]
+    fn near_the_threshold_the_full_path_runs() {
+        let mut rng = Rng::new(12);
+        for t in TREATMENTS {
+            let tau = t.engages_below();
+            // one group: the equilibrated C has trace m, so μ_max ≥ 1 and r_i = d_i / d_max
+            for below in [0.5, 0.99, 1.0 - 1e-6] {
+                // the tightest case for the bounds: one large and one small eigenvalue dominate C and C⁻¹
+                for d in [vec![1.0, 0.3, 0.3, 0.3, 0.3, below * tau], vec![1.0, 1e-2, 1e-2, 1e-2, 2e-3, below * tau], vec![1.0, 1.0, 1.0, 1.0, 1.0, below * tau]] {
+                    let m = with_spectrum(&mut rng, &d) * 7.0;
+                    let mut ws = SpdTreatmentWork::new(6);
+                    let mut out = DMatrix::zeros(6, 6);
+                    let r = treated_spd_inverse(&m, None, &[], t, &mut ws, &mut out).unwrap();
+                    let rmin = r.min_ratio.expect("the quick path was taken below the threshold");
+                    assert!((rmin / (below * tau) - 1.0).abs() < 1e-6, "{t:?} {d:?}: ratio {rmin:e}");
+                    assert!(r.applied && r.singular == 1, "{t:?} {d:?}: {r:?}");
+                }
+            }
+            // just above the threshold with a C and C⁻¹ each dominated by one eigenvalue the
+            // quick path proves it (the bound is tight there), and the result is the plain inverse
+            let d = [1.0, 0.02, 0.02, 0.02, 0.02, 1.5 * tau];
+            let m = with_spectrum(&mut rng, &d);
+            let mut ws = SpdTreatmentWork::new(6);
+            let mut out = DMatrix::zeros(6, 6);
+            let r = treated_spd_inverse(&m, None, &[], t, &mut ws, &mut out).unwrap();
+            assert_eq!(r.min_ratio, None, "{t:?}: the quick path should prove a ratio of 1.5 τ");
+            let plain = m.clone().try_inverse().unwrap();
+            assert!((&out - &plain).abs().max() < 1e-9 * plain.abs().max());
+        }
+    }
+
+    #[test]
+    fn the_bound_is_above_the_spectral_radius() {
+        let mut rng = Rng::new(13);
+        for _ in 0..200 {
+            let d: Vec<f64> = (0..6).map(|_| 6.0 * rng.uniform() - 3.0).collect();
+            let x = with_spectrum(&mut rng, &d);
+            let rho = d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let b = spectral_radius_bound(&x);
+            assert!(b >= rho * (1.0 - 1e-12) && b <= rho * 6f64.sqrt() * (1.0 + 1e-12), "bound {b} for ρ {rho}");
+        }
+    }
 }
