@@ -32,7 +32,7 @@ pub fn jacobi_eigen(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>, w: &mut DVector<
     let m = a.nrows();
     v.fill_with_identity();
     let norm2: f64 = a.iter().map(|x| x * x).sum();
-    for _sweep in 0..64 {
+    for sweep in 0..64 {
         let mut off = 0.0;
         for q in 0..m {
             for p in 0..q {
@@ -45,16 +45,39 @@ pub fn jacobi_eigen(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>, w: &mut DVector<
         for p in 0..m {
             for q in p + 1..m {
                 let apq = a[(p, q)];
+                // after three sweeps, an entry below the rounding of both diagonal entries
+                // changes neither eigenvalue: set it to zero instead of rotating (Numerical
+                // Recipes §11.1, `jacobi`), which saves the last sweeps' rotations
+                let g = 100.0 * apq.abs();
+                if sweep > 3 && a[(p, p)].abs() + g == a[(p, p)].abs() && a[(q, q)].abs() + g == a[(q, q)].abs() {
+                    a[(p, q)] = 0.0;
+                    a[(q, p)] = 0.0;
+                    continue;
+                }
                 if apq == 0.0 {
                     continue;
                 }
-                let (c, s, _) = jacobi_rotation((a[(q, q)] - a[(p, p)]) / (2.0 * apq));
-                rotate_columns(a.as_mut_slice(), m, p, q, c, s);
+                let (c, s, t) = jacobi_rotation((a[(q, q)] - a[(p, p)]) / (2.0 * apq));
+                // A ← Jᵀ A J touches rows and columns p and q only: the 2 × 2 block becomes
+                // diag(a_pp − t a_pq, a_qq + t a_pq) (t chosen for that), and for k ∉ {p, q}
+                // the pair (a_kp, a_kq) rotates as a column pair does, written to both
+                // triangles (A stays exactly symmetric; Golub & Van Loan, Alg. 8.5.2)
+                let d = a.as_mut_slice();
                 for k in 0..m {
-                    let (apk, aqk) = (a[(p, k)], a[(q, k)]);
-                    a[(p, k)] = c * apk - s * aqk;
-                    a[(q, k)] = s * apk + c * aqk;
+                    if k == p || k == q {
+                        continue;
+                    }
+                    let (akp, akq) = (d[k + p * m], d[k + q * m]);
+                    let (np, nq) = (c * akp - s * akq, s * akp + c * akq);
+                    d[k + p * m] = np;
+                    d[p + k * m] = np;
+                    d[k + q * m] = nq;
+                    d[q + k * m] = nq;
                 }
+                d[p + p * m] -= t * apq;
+                d[q + q * m] += t * apq;
+                d[p + q * m] = 0.0;
+                d[q + p * m] = 0.0;
                 rotate_columns(v.as_mut_slice(), m, p, q, c, s);
             }
         }
