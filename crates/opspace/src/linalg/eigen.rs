@@ -31,12 +31,25 @@ pub(crate) fn rotate(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
 pub fn jacobi_eigen(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>, w: &mut DVector<f64>) {
     let m = a.nrows();
     v.fill_with_identity();
+    let (a, v, w) = (a.as_mut_slice(), v.as_mut_slice(), w.as_mut_slice());
+    // 6-D and 3-D tasks: the same kernel on buffers of a known size, unrolled without
+    // bounds checks (as `cholesky::spd_inverse` does)
+    match m {
+        6 => jacobi_kernel(&mut a[..36], &mut v[..36], &mut w[..6], 6),
+        3 => jacobi_kernel(&mut a[..9], &mut v[..9], &mut w[..3], 3),
+        _ => jacobi_kernel(a, v, w, m),
+    }
+}
+
+/// The body of [`jacobi_eigen`] on column-major m × m slices (`v` starts as the identity).
+#[inline(always)]
+fn jacobi_kernel(a: &mut [f64], v: &mut [f64], w: &mut [f64], m: usize) {
     let norm2: f64 = a.iter().map(|x| x * x).sum();
     for sweep in 0..64 {
         let mut off = 0.0;
         for q in 0..m {
             for p in 0..q {
-                off += a[(p, q)] * a[(p, q)];
+                off += a[p + q * m] * a[p + q * m];
             }
         }
         if off <= 1e-34 * norm2 || off == 0.0 {
@@ -44,46 +57,45 @@ pub fn jacobi_eigen(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>, w: &mut DVector<
         }
         for p in 0..m {
             for q in p + 1..m {
-                let apq = a[(p, q)];
+                let apq = a[p + q * m];
                 // after three sweeps, an entry below the rounding of both diagonal entries
                 // changes neither eigenvalue: set it to zero instead of rotating (Numerical
                 // Recipes §11.1, `jacobi`), which saves the last sweeps' rotations
                 let g = 100.0 * apq.abs();
-                if sweep > 3 && a[(p, p)].abs() + g == a[(p, p)].abs() && a[(q, q)].abs() + g == a[(q, q)].abs() {
-                    a[(p, q)] = 0.0;
-                    a[(q, p)] = 0.0;
+                if sweep > 3 && a[p + p * m].abs() + g == a[p + p * m].abs() && a[q + q * m].abs() + g == a[q + q * m].abs() {
+                    a[p + q * m] = 0.0;
+                    a[q + p * m] = 0.0;
                     continue;
                 }
                 if apq == 0.0 {
                     continue;
                 }
-                let (c, s, t) = jacobi_rotation((a[(q, q)] - a[(p, p)]) / (2.0 * apq));
+                let (c, s, t) = jacobi_rotation((a[q + q * m] - a[p + p * m]) / (2.0 * apq));
                 // A ← Jᵀ A J touches rows and columns p and q only: the 2 × 2 block becomes
                 // diag(a_pp − t a_pq, a_qq + t a_pq) (t chosen for that), and for k ∉ {p, q}
                 // the pair (a_kp, a_kq) rotates as a column pair does, written to both
                 // triangles (A stays exactly symmetric; Golub & Van Loan, Alg. 8.5.2)
-                let d = a.as_mut_slice();
                 for k in 0..m {
                     if k == p || k == q {
                         continue;
                     }
-                    let (akp, akq) = (d[k + p * m], d[k + q * m]);
+                    let (akp, akq) = (a[k + p * m], a[k + q * m]);
                     let (np, nq) = (c * akp - s * akq, s * akp + c * akq);
-                    d[k + p * m] = np;
-                    d[p + k * m] = np;
-                    d[k + q * m] = nq;
-                    d[q + k * m] = nq;
+                    a[k + p * m] = np;
+                    a[p + k * m] = np;
+                    a[k + q * m] = nq;
+                    a[q + k * m] = nq;
                 }
-                d[p + p * m] -= t * apq;
-                d[q + q * m] += t * apq;
-                d[p + q * m] = 0.0;
-                d[q + p * m] = 0.0;
-                rotate_columns(v.as_mut_slice(), m, p, q, c, s);
+                a[p + p * m] -= t * apq;
+                a[q + q * m] += t * apq;
+                a[p + q * m] = 0.0;
+                a[q + p * m] = 0.0;
+                rotate_columns(v, m, p, q, c, s);
             }
         }
     }
     for i in 0..m {
-        w[i] = a[(i, i)];
+        w[i] = a[i + i * m];
     }
 }
 

@@ -197,13 +197,9 @@ pub fn treated_spd_inverse(
         }
     }
     // the fast, unchanged case: one factorization of C, and the proof of `no_ratio_below`
-    ws.vectors.copy_from(&ws.c);
-    if super::cholesky::cholesky(ws.vectors.as_mut_slice(), m, 0.0).is_ok() {
-        super::cholesky::cholesky_inverse(ws.vectors.as_mut_slice(), m, out.as_mut_slice());
-        if no_ratio_below(t.engages_below(), &ws.c, out) {
-            scale_both_sides(out, s);
-            return Ok(report_regular(ws));
-        }
+    if super::cholesky::spd_inverse(&ws.c, 0.0, &mut ws.vectors, out) && no_ratio_below(t.engages_below(), &ws.c, out) {
+        scale_both_sides(out, s);
+        return Ok(report_regular(ws));
     }
     treat_by_eigen(t, ws, out)
 }
