@@ -140,6 +140,10 @@ fn unit_scales(diag: &[f64], groups: &[u8], scale: &mut DVector<f64>) {
     let group = |i: usize| groups.get(i).copied().unwrap_or(0);
     let dmax = diag.iter().copied().fold(0.0f64, f64::max);
     for i in 0..m {
+        if i > 0 && group(i) == group(i - 1) {
+            scale[i] = scale[i - 1]; // the same group as the row before (the usual layout)
+            continue;
+        }
         let (mut sum, mut count) = (0.0, 0.0);
         for (k, &d) in diag.iter().enumerate() {
             if group(k) == group(i) {
