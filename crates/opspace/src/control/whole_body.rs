@@ -109,6 +109,34 @@ impl Level {
     }
 }
 
+impl Level {
+    /// For analysis: J_{k|p} = C_k J and J̄*_k = X W_k (W_k = C_kᵀ Λ*_k) in `jp` and
+    /// `dynamics.jbar`, from the stack's J and X ([`WholeBodyController::hierarchy`]; C_k has
+    /// zeros past this task's last row, so the sums stop there). `st.y` is the scratch row:
+    /// it is free after [`constrained_products`].
+    fn write_projections(&mut self, st: &mut Stack) {
+        let (mk, n) = (self.jp.nrows(), st.jt.nrows());
+        let end = self.off + mk;
+        let (x, jt) = (st.x.as_slice(), st.jt.as_slice());
+        for r in 0..mk {
+            let col = &mut self.dynamics.jbar.as_mut_slice()[r * n..(r + 1) * n];
+            col.fill(0.0);
+            for p in 0..end {
+                axpy(col, self.w[(p, r)], &x[p * n..(p + 1) * n]);
+            }
+            // row r of J_{k|p} = Σ_p C_k[r, p] J[p, :]
+            let row = &mut st.y.as_mut_slice()[..n];
+            row.fill(0.0);
+            for p in 0..end {
+                axpy(row, self.c[(r, p)], &jt[p * n..(p + 1) * n]);
+            }
+            for (i, v) in row.iter().enumerate() {
+                self.jp[(r, i)] = *v;
+            }
+        }
+    }
+}
+
 /// The stacked tasks' workspace (M = Σ m_k rows): J (M × n), X = Ā⁻¹ Jᵀ (n × M), G = J X
 /// (M × M) and scratch ([`constrained_products`]).
 struct Stack {
@@ -301,8 +329,8 @@ impl WholeBodyController {
     ///
     /// (E_k selects task k's rows; J_k q̈_free(τ_{<k}) = J_k q̈_free(0) + Σ_{i<k} J_k J̄*_i r_i).
     /// Everything past G is M × M algebra (Talos: M = 12). J_{k|p} and J̄*_k are written to
-    /// the levels for analysis. Needs the supports' quantities, the tasks' update, and
-    /// q̈_free(0) in `qdd_free`; adds τ to `self.tau`.
+    /// the levels for analysis ([`Level::write_projections`]). Needs the supports'
+    /// quantities, the tasks' update, and q̈_free(0) in `qdd_free`; adds τ to `self.tau`.
     fn hierarchy(&mut self) -> Result<()> {
         if self.levels.is_empty() {
             return Ok(());
@@ -366,25 +394,9 @@ impl WholeBodyController {
             lv.status = crate::task::invert_lambda(reg, &mut lv.dynamics)?;
             lv.force.gemv(1.0, &lv.dynamics.lambda, &lv.rhs, 0.0);
             st.phi.gemv_tr(1.0, &lv.c, &lv.force, 1.0);
-            // for analysis: J_{k|p} = C_k J, J̄*_k = X W_k, W_k = C_kᵀ Λ*_k
+            // W_k = C_kᵀ Λ*_k (the posture's projection needs it), then J_{k|p}, J̄*_k
             lv.w.gemm_tr(1.0, &lv.c, &lv.dynamics.lambda, 0.0);
-            let (x, jt) = (st.x.as_slice(), st.jt.as_slice());
-            for r in 0..mk {
-                let col = &mut lv.dynamics.jbar.as_mut_slice()[r * n..(r + 1) * n];
-                col.fill(0.0);
-                for p in 0..off + mk {
-                    axpy(col, lv.w[(p, r)], &x[p * n..(p + 1) * n]);
-                }
-                // row r of J_{k|p} = Σ_p C_k[r, p] J[p, :] (st.y as scratch: it is free after the products)
-                let row = &mut st.y.as_mut_slice()[..n];
-                row.fill(0.0);
-                for p in 0..off + mk {
-                    axpy(row, lv.c[(r, p)], &jt[p * n..(p + 1) * n]);
-                }
-                for (i, v) in row.iter().enumerate() {
-                    lv.jp[(r, i)] = *v;
-                }
-            }
+            lv.write_projections(st);
         }
         for c in 0..rows {
             axpy(self.tau.as_mut_slice(), st.phi[c], &st.jt.as_slice()[c * n..(c + 1) * n]);
