@@ -270,9 +270,10 @@ class Robot:
     def centroidal_momentum_matrix(self, q: _ArrayLike, *, out: Optional[_Array] = None) -> _Array:
         """A_G(q) (6, nv) with h_G = A_G q̇. Batchable."""
     def contact_dynamics(
-        self, q: _ArrayLike, v: _ArrayLike, contacts: List[Any], task: Union[_Frame, _ArrayLike], jdot_v: Optional[_ArrayLike] = None
+        self, q: _ArrayLike, v: _ArrayLike, contacts: Sequence[Any], task: Union[Any, _Frame, _ArrayLike], jdot_v: Optional[_ArrayLike] = None
     ) -> Dict[str, Any]:
-        """Λ*, μ*, p*, J*, N_s of a task (frame, "com" or a Jacobian) on supports, and the predicted ground wrenches."""
+        """Λ*, μ*, p*, J*, N_s of a task on supports (control.Contact objects), and the predicted ground wrenches.
+        ``task``: a control.task / control.com_task / control.contact object, a frame, "com", or a Jacobian (m, nv) with ``jdot_v``."""
     def singularity_analysis(
         self, q: _ArrayLike, frame: _Frame, task: str = "pose", tol: Optional[float] = None, point: Optional[_ArrayLike] = None
     ) -> Union[Dict[str, Any], List[Dict[str, Any]]]:

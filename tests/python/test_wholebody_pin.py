@@ -61,6 +61,63 @@ def test_contact_dynamics_identities_on_solo12():
     assert np.isfinite(fz)
 
 
+def test_contact_dynamics_takes_the_controller_api_objects_on_solo12():
+    """contact_dynamics' task as the controller API's objects: a com_task's Λ*, J* are those
+    of "com" on its rows (Λ*_S = (S Λ*⁻¹ Sᵀ)⁻¹, J*_S = S J*), a task and a contact those of
+    their Jacobians; and they are the whole-body controller's task_lambda / task_jacobian of
+    the same task (first in priority) at the same state. Contacts: any sequence of
+    control.contact objects, as control.whole_body takes."""
+    from opspace import wholebody
+
+    sc = wholebody.solo12()
+    r, q = sc.robot, sc.q0
+    v = np.random.default_rng(4).normal(size=r.nv) * 0.2
+    feet = list(wholebody.SOLO_FEET)
+    cs = [control.contact(f) for f in feet]
+    rows = (0, 2)
+    full = r.contact_dynamics(q, v, tuple(cs), "com")
+    com = control.com_task(goal=r.com(q)[list(rows)], rows=rows)
+    cd = r.contact_dynamics(q, v, cs, com)
+    S = np.eye(3)[list(rows)]
+    L = cd["Lambda"]
+    np.testing.assert_allclose(L, np.linalg.inv(S @ np.linalg.inv(full["Lambda"]) @ S.T), rtol=1e-9, atol=1e-9 * np.abs(L).max())
+    np.testing.assert_allclose(cd["Jstar"], S @ full["Jstar"], atol=1e-12)
+    Jc, hc = r.com_jacobian(q)[list(rows)], r.com_jacobian_dot_times_v(q, v)[list(rows)]
+    by_j = r.contact_dynamics(q, v, cs, Jc, jdot_v=hc)
+    for k in ("Lambda", "mu", "p", "Jstar"):
+        np.testing.assert_allclose(cd[k], by_j[k], atol=1e-10 * max(1.0, np.abs(by_j[k]).max()))
+    # a frame task (position rows and orientation) and a contact (a fourth foot on three)
+    base = control.task("base_link", rows=(0, 1, 2), orientation="quaternion", goal=r.frame_pose(q, "base_link")[:3, 3], point=(0.05, 0.0, 0.0))
+    cd_base = r.contact_dynamics(q, v, cs, base)
+    J6 = r.jacobian(q, "base_link", point=[0.05, 0.0, 0.0])
+    h6 = r.jacobian_dot_times_v(q, v, "base_link", point=[0.05, 0.0, 0.0])
+    by_j = r.contact_dynamics(q, v, cs, J6, jdot_v=h6)
+    for k in ("Lambda", "mu", "p", "Jstar"):
+        np.testing.assert_allclose(cd_base[k], by_j[k], atol=1e-10 * max(1.0, np.abs(by_j[k]).max()))
+    foot = r.contact_dynamics(q, v, cs[:3], cs[3])
+    by_j = r.contact_dynamics(q, v, cs[:3], r.jacobian(q, feet[3])[:3], jdot_v=r.jacobian_dot_times_v(q, v, feet[3])[:3])
+    for k in ("Lambda", "mu", "p", "Jstar"):
+        np.testing.assert_allclose(foot[k], by_j[k], atol=1e-10 * max(1.0, np.abs(by_j[k]).max()))
+    # the controller's quantities of its first task at the same state
+    for task, ref in ((com, cd), (base, cd_base)):
+        c = control.whole_body(r, cs, [task], posture=control.posture(q))
+        c.torque(0.0, q, v)
+        np.testing.assert_allclose(c.task_lambda(0), ref["Lambda"], rtol=1e-9, atol=1e-9 * np.abs(ref["Lambda"]).max())
+        np.testing.assert_allclose(c.task_jacobian(0), ref["Jstar"], atol=1e-9 * np.abs(ref["Jstar"]).max())
+    # what is not accepted gets a typed error that names what is
+    for bad in (3.5, object(), dict(frame="base_link")):
+        with pytest.raises(opspace.InvalidArgumentError, match=r"control\.task\(\.\.\.\), control\.com_task"):
+            r.contact_dynamics(q, v, cs, bad)
+    with pytest.raises(opspace.InvalidArgumentError, match="jdot_v"):
+        r.contact_dynamics(q, v, cs, com, jdot_v=hc)
+    with pytest.raises(opspace.InvalidArgumentError, match="expected an opspace Contact object"):
+        r.contact_dynamics(q, v, [dict(frame=f) for f in feet], "com")
+    with pytest.raises(opspace.InvalidArgumentError, match="expected an opspace Contact object"):
+        control.whole_body(r, [dict(frame=f) for f in feet], [com])
+    with pytest.raises(opspace.InvalidArgumentError, match="sequence of control.contact"):
+        r.contact_dynamics(q, v, 7, "com")
+
+
 def test_whole_body_errors_are_specific():
     fixed = opspace.Robot.from_urdf(erd_urdf("solo12"))
     with pytest.raises(opspace.InvalidArgumentError, match="floating base"):

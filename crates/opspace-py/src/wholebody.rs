@@ -211,9 +211,9 @@ fn margins_arg(f: &Bound<'_, PyDict>) -> PyResult<Margins> {
     Ok(m)
 }
 
-/// The whole-body controller: supports (contact dicts), tasks (frame-task and com-task
-/// dicts, decreasing priority), a posture dict, the desired internal tensions, and the
-/// distribution's margins.
+/// The whole-body controller: supports (`control.Contact` objects), tasks (`control.Task`
+/// and `control.ComTask` objects, decreasing priority), a posture, the desired internal
+/// tensions, and the distribution's margins.
 #[pyfunction]
 #[pyo3(signature = (robot, contacts, tasks, posture=None, internal_forces=None, margins=None))]
 pub fn whole_body_controller(
@@ -331,16 +331,19 @@ impl PyRobot {
         })
     }
 
-    /// Λ*, μ*, p*, J*, N_s of a task of the robot held by `contacts` (contact dicts), and
-    /// the predicted ground wrenches for Γ = J*ᵀ(μ* + p*). `task`: a frame (its 6-D
-    /// Jacobian at the origin), "com" (3 rows), or a Jacobian (m, nv) with `jdot_v`.
+    /// Λ*, μ*, p*, J*, N_s of a task of the robot held by `contacts` (`control.Contact`
+    /// objects, as `control.whole_body` takes), and the predicted ground wrenches for
+    /// Γ = J*ᵀ(μ* + p*). `task` ([`task_rows`]): a `control.task(...)`, a
+    /// `control.com_task(...)` (its `rows`), a `control.contact(...)` (its 3 or 6 rows), a
+    /// frame (its 6-D Jacobian at the origin), "com" (3 rows), or a Jacobian (m, nv) with
+    /// `jdot_v`.
     #[pyo3(signature = (q, v, contacts, task, jdot_v=None))]
     fn contact_dynamics<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
-        contacts: &Bound<'py, PyList>,
+        contacts: &Bound<'py, PyAny>,
         task: &Bound<'py, PyAny>,
         jdot_v: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
@@ -350,31 +353,9 @@ impl PyRobot {
         let vv = dyn_vec_arg("v", v)?;
         m.check_q(&qv).py()?;
         m.check_v("v", &vv).py()?;
-        let mut cs = Vec::new();
-        for c in contacts.iter() {
-            cs.push(contact_arg(&m, &c)?);
-        }
+        let cs = contacts_arg(m, contacts)?;
         let res = r.with_data(|d| -> PyResult<_> {
-            let (j, h) = if matches!(task.extract::<String>(), Ok(ref s) if s == "com") {
-                kinematics::forward_kinematics_with_velocity(&m, d, &qv, &vv).py()?;
-                kinematics::center_of_mass(&m, d).py()?;
-                let mut j = DMatrix::zeros(3, m.nv);
-                kinematics::com_jacobian(&m, d, &mut j).py()?;
-                (j, kinematics::com_jacobian_dot_times_v(&m, d).as_slice().to_vec())
-            } else if let Ok(f) = frame_arg(&m, task) {
-                kinematics::forward_kinematics_with_velocity(&m, d, &qv, &vv).py()?;
-                let mut j = DMatrix::zeros(6, m.nv);
-                kinematics::frame_jacobian(&m, d, f, &opspace::spatial::Vec3::zeros(), Expressed::World, &mut j).py()?;
-                let h = kinematics::frame_jacobian_dot_times_v(&m, d, f, &opspace::spatial::Vec3::zeros(), Expressed::World).py()?;
-                (j, h.as_slice().to_vec())
-            } else {
-                let j = matrix_arg("task", task, None, Some(m.nv))?;
-                let h = match jdot_v {
-                    Some(x) => dyn_vec_arg("jdot_v", x)?,
-                    None => return Err(invalid("contact_dynamics: a Jacobian task needs jdot_v".into())),
-                };
-                (j, h)
-            };
+            let (j, h) = task_rows(m, d, &qv, &vv, task, jdot_v)?;
             guarded(|| opspace::control::contact_dynamics(m, d, &qv, &vv, &cs, &j, &h)).py()
         })?;
         let out = PyDict::new(py);
@@ -390,8 +371,72 @@ impl PyRobot {
             o += c.dim();
         }
         out.set_item("forces", forces)?;
-        let _ = DVector::<f64>::zeros(0);
         Ok(out)
+    }
+}
+
+/// The supports: a sequence of `control.Contact` objects.
+fn contacts_arg(model: &Model, contacts: &Bound<'_, PyAny>) -> PyResult<Vec<Contact>> {
+    let it = contacts.try_iter().map_err(|_| invalid("contacts: expected a sequence of control.contact(...) objects".into()))?;
+    it.map(|c| contact_arg(model, &c?)).collect()
+}
+
+/// The rows (J, J̇q̇) of a `contact_dynamics` task at (q, v), by the controller's own code
+/// for the API's objects (`FrameTask::update`, `ComTask::update`, the support Jacobian), so
+/// that `contact_dynamics` and `whole_body`'s `task_lambda`, `task_jacobian` agree.
+fn task_rows(m: &Model, d: &mut opspace::Data, q: &[f64], v: &[f64], task: &Bound<'_, PyAny>, jdot_v: Option<&Bound<'_, PyAny>>) -> PyResult<(DMatrix<f64>, Vec<f64>)> {
+    let kind = task.get_type().name()?.to_string();
+    let object = matches!(kind.as_str(), "Task" | "ComTask" | "Contact") || task.extract::<String>().is_ok() || task.extract::<usize>().is_ok();
+    if object && jdot_v.is_some() {
+        return Err(invalid("contact_dynamics: 'jdot_v' is for a Jacobian task only".into()));
+    }
+    kinematics::forward_kinematics_with_velocity(m, d, q, v).py()?;
+    match kind.as_str() {
+        "ComTask" => {
+            kinematics::center_of_mass(m, d).py()?;
+            let mut t = com_task_arg(m, task)?;
+            t.update(m, d, 0.0, v).py()?;
+            return Ok((t.j, t.jdot_v.as_slice().to_vec()));
+        }
+        "Task" => {
+            let mut t = frame_task(m, task)?;
+            t.update(m, d, 0.0, v).py()?;
+            return Ok((t.j, t.jdot_v.as_slice().to_vec()));
+        }
+        "Contact" => {
+            let c = contact_arg(m, task)?;
+            let (mut j, mut h, mut j6) = (DMatrix::zeros(c.dim(), m.nv), DVector::zeros(c.dim()), DMatrix::zeros(6, m.nv));
+            let mut pose = [opspace::spatial::Transform::identity()];
+            opspace::control::support_jacobian(m, d, std::slice::from_ref(&c), &mut j6, &mut j, &mut h, &mut pose).py()?;
+            return Ok((j, h.as_slice().to_vec()));
+        }
+        _ => {}
+    }
+    if matches!(task.extract::<String>(), Ok(ref s) if s == "com") {
+        kinematics::center_of_mass(m, d).py()?;
+        let mut j = DMatrix::zeros(3, m.nv);
+        kinematics::com_jacobian(m, d, &mut j).py()?;
+        return Ok((j, kinematics::com_jacobian_dot_times_v(m, d).as_slice().to_vec()));
+    }
+    if object {
+        // a frame name or index: a wrong one gets frame_arg's error
+        let f = frame_arg(m, task)?;
+        let mut j = DMatrix::zeros(6, m.nv);
+        let o = opspace::spatial::Vec3::zeros();
+        kinematics::frame_jacobian(m, d, f, &o, Expressed::World, &mut j).py()?;
+        let h = kinematics::frame_jacobian_dot_times_v(m, d, f, &o, Expressed::World).py()?;
+        return Ok((j, h.as_slice().to_vec()));
+    }
+    if !matches!(kind.as_str(), "ndarray" | "list" | "tuple") {
+        return Err(invalid(format!(
+            "contact_dynamics: task must be a control.task(...), control.com_task(...) or control.contact(...) object, a frame (name or index), \"com\", or a Jacobian (m, {}) with jdot_v; got {kind}",
+            m.nv
+        )));
+    }
+    let j = matrix_arg("task", task, None, Some(m.nv))?;
+    match jdot_v {
+        Some(x) => Ok((j, dyn_vec_arg("jdot_v", x)?)),
+        None => Err(invalid("contact_dynamics: a Jacobian task needs jdot_v".into())),
     }
 }
 
