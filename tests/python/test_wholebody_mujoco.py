@@ -19,7 +19,7 @@ def test_talos_stands_reaches_and_absorbs_a_push_in_mujoco():
     m = W.talos_metrics(L, sc)
     print(f"\nTalos, 10 s in MuJoCo, push {PUSH_IMPULSE} N·s at t = {PUSH_T} s over {PUSH_DUR} s:")
     print(f"  base height: max deviation {m['base_height_dev'] * 100:.2f} cm (limit 2 cm)")
-    print(f"  foot slip: max {m['slip_max'] * 1e3:.3f} mm (limit 1 mm)")
+    print(f"  foot slip: max {m['slip_max'] * 1e3:.3f} mm (limit 1 mm), sole origin travel {m['travel_max'] * 1e3:.3f} mm")
     print(f"  centre of mass: max horizontal deviation {m['com_dev_stand'] * 1e3:.3f} mm before the push, {m['com_dev'] * 1e3:.2f} mm with it; "
           f"≥ {m['com_polygon_margin'] * 100:.1f} cm inside the support polygon")
     print(f"  friction: worst contact point |f_t|/(μ f_n) = {m['friction_ratio_max']:.3f}; per-foot margin μ f_n − |f_t| ≥ {m['margin_min'].round(1)} N")
@@ -40,7 +40,8 @@ def test_solo12_trunk_follows_a_sinusoid_with_its_feet_still_in_mujoco():
     m = W.solo12_metrics(L, sc)
     print("\nSolo12, 10 s in MuJoCo, trunk height (3 cm) and roll-pitch (0.1 rad) at 0.5 Hz:")
     print(f"  base height error max {m['height_error_max'] * 1e3:.3f} mm, orientation error max {m['rotation_error_max'] * 1e3:.3f} mrad")
-    print(f"  foot slip: max {m['slip_max'] * 1e3:.3f} mm (limit 1 mm)")
+    # slip at the contact; the foot origin (the ball's centre) also rolls by r θ
+    print(f"  foot slip: max {m['slip_max'] * 1e3:.3f} mm (limit 1 mm), foot origin travel {m['travel_max'] * 1e3:.3f} mm")
     print(f"  centre of mass ≥ {m['com_polygon_margin'] * 100:.1f} cm inside the support polygon")
     print(f"  friction: worst contact |f_t|/(μ f_n) = {m['friction_ratio_max']:.3f}")
     print(f"  predicted vs measured force per foot: mean {m['force_error_mean'] * 100:.3f} %, max {m['force_error_max'] * 100:.3f} %")

@@ -158,13 +158,43 @@ def _settle(sc, controller, seconds):
         plant.step(controller.torque((k - n) * scene.DT, q, v)[6:])
 
 
-def _contact_log(plant, feet0, log):
-    """MuJoCo's measured per-foot forces, friction ratio, margins and foot slip."""
+class _Slip:
+    """Foot slip, measured at the contact: per foot, the horizontal displacement of the foot's
+    material point at its contact, summed step by step (the body point at the contact centroid
+    before a step, where it is after it). Beside it, the foot body origin's horizontal travel
+    from the start: on a ball foot (Solo12) that includes rolling without slipping, a ball of
+    radius r that turns by θ moving its centre by r θ; on a flat sole it is the slip."""
+
+    def __init__(self, plant):
+        self.plant = plant
+        self.origin0 = [plant.d.xpos[f].copy() for f in plant.feet]
+        self.slip = np.zeros((len(plant.feet), 2))
+        self._mark()
+
+    def _mark(self):
+        d = self.plant.d
+        self.prev = [None if c is None else (c, d.xmat[f].reshape(3, 3).T @ (c - d.xpos[f])) for f, c in zip(self.plant.feet, self.plant.contact_centroids())]
+
+    def step(self):
+        """After a plant step: (max slip, max origin travel) over the feet, m."""
+        d = self.plant.d
+        for k, (f, pc) in enumerate(zip(self.plant.feet, self.prev)):
+            if pc is not None:
+                self.slip[k] += (d.xpos[f] + d.xmat[f].reshape(3, 3) @ pc[1] - pc[0])[:2]
+        self._mark()
+        travel = max(np.linalg.norm((self.plant.d.xpos[f] - f0)[:2]) for f, f0 in zip(self.plant.feet, self.origin0))
+        return float(np.linalg.norm(self.slip, axis=1).max()), travel
+
+
+def _contact_log(plant, slip, log):
+    """MuJoCo's measured per-foot forces, friction ratio, margins, foot slip and travel."""
     meas, ratio = plant.foot_forces()
     log["meas"].append(meas)
     log["ratio"].append(ratio)
     log["margin"].append(scene.MU * meas[:, 2] - np.hypot(meas[:, 0], meas[:, 1]))
-    log["slip"].append(max(np.linalg.norm((plant.d.xpos[f] - f0)[:2]) for f, f0 in zip(plant.feet, feet0)))
+    s, travel = slip.step()
+    log["slip"].append(s)
+    log["travel"].append(travel)
     log["z"].append(plant.state()[0][2])
 
 
@@ -172,7 +202,7 @@ def run_talos(sc, duration=10.0, push_time=None, push_duration=0.2, push_impulse
               tensions: Optional[Callable[[float], Any]] = None):
     """Settles 1 s, then runs the tracking controller for ``duration`` s with a lateral push
     (``push_impulse`` N·s along world y over ``push_duration`` s at ``push_time``, default
-    mid-run; None impulse: no push). Returns the log: arrays t, q, z (base height), slip,
+    mid-run; None impulse: no push). Returns the log: arrays t, q, z (base height), slip and travel (:class:`_Slip`),
     ratio (worst contact point |f_t|/(μ f_n)), margin and meas (per foot, MuJoCo), pred
     (per foot, the controller's), err/derr (hand x − x_d, ẋ − ẋ_d), tension (predicted)
     and the push's window. ``tensions(t)``: the desired tensions at t (a controller built
@@ -180,9 +210,9 @@ def run_talos(sc, duration=10.0, push_time=None, push_duration=0.2, push_impulse
     robot, plant, track = sc.robot, sc.plant, sc.track
     push_time = duration / 2 if push_time is None else push_time
     _settle(sc, sc.settle, scene.SETTLE)
-    feet0 = [plant.d.xpos[f].copy() for f in plant.feet]
+    slip = _Slip(plant)
     n = int(round(duration / scene.DT))
-    log: Dict[str, list] = {k: [] for k in ("t", "q", "z", "slip", "ratio", "margin", "err", "derr", "pred", "meas", "tension")}
+    log: Dict[str, list] = {k: [] for k in ("t", "q", "z", "slip", "travel", "ratio", "margin", "err", "derr", "pred", "meas", "tension")}
     for k in range(n):
         t = k * scene.DT
         q, v = _state(plant)
@@ -201,7 +231,7 @@ def run_talos(sc, duration=10.0, push_time=None, push_duration=0.2, push_impulse
         log["t"].append(t)
         log["q"].append(q)
         plant.step(tau[6:], push)
-        _contact_log(plant, feet0, log)
+        _contact_log(plant, slip, log)
         if progress is not None and (k % 100 == 99 or k == n - 1):
             progress((k + 1) * scene.DT)
     out = {k: np.array(v) for k, v in log.items()}
@@ -247,6 +277,7 @@ def talos_metrics(log, sc=None) -> Dict[str, float]:
         **com,
         base_height_dev=float(np.abs(log["z"] - log["z0"]).max()),
         slip_max=float(log["slip"].max()),
+        travel_max=float(log["travel"].max()),
         friction_ratio_max=float(log["ratio"].max()),
         margin_min=log["margin"].min(axis=0),
         hand_e0=e0,
@@ -323,12 +354,12 @@ def _log3(R):
 
 def run_solo12(sc, duration=10.0, progress: Optional[Callable[[float], None]] = None):
     """Settles 1 s, then tracks for ``duration`` s. Log: t, q, x/xd (trunk position), err
-    (height), rot_err (orientation, rad), slip, ratio, margin/meas (MuJoCo), pred."""
+    (height), rot_err (orientation, rad), slip and travel (:class:`_Slip`), ratio, margin/meas (MuJoCo), pred."""
     robot, plant, track = sc.robot, sc.plant, sc.track
     _settle(sc, sc.settle, scene.SETTLE)
-    feet0 = [plant.d.xpos[f].copy() for f in plant.feet]
+    slip = _Slip(plant)
     n = int(round(duration / scene.DT))
-    log: Dict[str, list] = {k: [] for k in ("t", "q", "x", "xd", "err", "rot_err", "z", "slip", "ratio", "margin", "pred", "meas")}
+    log: Dict[str, list] = {k: [] for k in ("t", "q", "x", "xd", "err", "rot_err", "z", "slip", "travel", "ratio", "margin", "pred", "meas")}
     for k in range(n):
         t = k * scene.DT
         q, v = _state(plant)
@@ -345,7 +376,7 @@ def run_solo12(sc, duration=10.0, progress: Optional[Callable[[float], None]] = 
         log["q"].append(q)
         plant.step(tau[6:])
         log["pred"].append(np.array(track.contact_forces))
-        _contact_log(plant, feet0, log)
+        _contact_log(plant, slip, log)
         if progress is not None and (k % 100 == 99 or k == n - 1):
             progress((k + 1) * scene.DT)
     return {k: np.array(v) for k, v in log.items()}
@@ -364,6 +395,7 @@ def solo12_metrics(log, sc=None) -> Dict[str, float]:
         height_error_max=float(np.abs(log["err"]).max()),
         rotation_error_max=float(log["rot_err"].max()),
         slip_max=float(log["slip"].max()),
+        travel_max=float(log["travel"].max()),
         friction_ratio_max=float(log["ratio"].max()),
         margin_min=log["margin"].min(axis=0),
         force_error_mean=float(ferr.mean()) if ferr.size else nan,

@@ -131,7 +131,7 @@ def plot_solo12(sc, log, path):
 def _talos_summary(m):
     return [
         f"  base height: max deviation {m['base_height_dev'] * 100:.2f} cm (limit 2 cm)",
-        f"  foot slip: max {m['slip_max'] * 1e3:.3f} mm (limit 1 mm)",
+        f"  foot slip: max {m['slip_max'] * 1e3:.3f} mm (limit 1 mm; at the contact), foot origin travel {m['travel_max'] * 1e3:.3f} mm",
         f"  friction-cone margin μ f_n − |f_t| per foot, min: left {m['margin_min'][0]:.1f} N, right {m['margin_min'][1]:.1f} N "
         f"(worst contact point |f_t|/(μ f_n) = {m['friction_ratio_max']:.3f})",
         f"  centre of mass: max horizontal deviation from its goal {m['com_dev_stand'] * 1e3:.3f} mm before the push, "
@@ -145,7 +145,8 @@ def _talos_summary(m):
 def _solo12_summary(m):
     return [
         f"  trunk: height error max {m['height_error_max'] * 1e3:.3f} mm, orientation error max {m['rotation_error_max'] * 1e3:.3f} mrad",
-        f"  foot slip: max {m['slip_max'] * 1e3:.3f} mm (limit 1 mm)",
+        f"  foot slip: max {m['slip_max'] * 1e3:.3f} mm (limit 1 mm; at the contact), foot origin travel {m['travel_max'] * 1e3:.3f} mm "
+        "(the 5 mm ball's rolling r·θ included)",
         f"  centre of mass: at least {m['com_polygon_margin'] * 100:.1f} cm inside the support polygon",
         "  friction-cone margin μ f_n − |f_t| per foot, min: " + ", ".join(f"{n} {x:.1f} N" for n, x in zip(W.SOLO_FEET, m["margin_min"]))
         + f" (worst |f_t|/(μ f_n) = {m['friction_ratio_max']:.3f})",

@@ -176,6 +176,18 @@ class MujocoTalos:
                         ratio = max(ratio, np.hypot(f6[1], f6[2]) / (MU * f6[0]))
         return out, ratio
 
+    def contact_centroids(self):
+        """Per foot: the mean of its contact points (world), or None when it has none."""
+        m, d = self.m, self.d
+        acc = [[] for _ in self.feet]
+        for i in range(d.ncon):
+            c = d.contact[i]
+            b1, b2 = m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]
+            for k, fb in enumerate(self.feet):
+                if fb in (b1, b2):
+                    acc[k].append(c.pos.copy())
+        return [np.mean(a, axis=0) if a else None for a in acc]
+
     def com(self):
         return self.d.subtree_com[self.base].copy()
 
