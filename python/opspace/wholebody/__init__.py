@@ -159,30 +159,23 @@ def _settle(sc, controller, seconds):
 
 
 class _Slip:
-    """Foot slip, measured at the contact: per foot, the horizontal displacement of the foot's
-    material point at its contact, summed step by step (the body point at the contact centroid
-    before a step, where it is after it). Beside it, the foot body origin's horizontal travel
-    from the start: on a ball foot (Solo12) that includes rolling without slipping, a ball of
-    radius r that turns by θ moving its centre by r θ; on a flat sole it is the slip."""
+    """Foot slip, measured at the contact: per foot, the horizontal displacement of the foot
+    relative to the floor at its contact points, the integral of MuJoCo's tangential contact
+    velocities (:meth:`scene.MujocoTalos.contact_slip_velocities`). Beside it, the foot body
+    origin's horizontal travel from the start: on a ball foot (Solo12) that includes rolling
+    without slipping, a ball of radius r that turns by θ moving its centre by r θ; on a flat
+    sole the origin lies on the contact plane and the two agree."""
 
     def __init__(self, plant):
         self.plant = plant
         self.origin0 = [plant.d.xpos[f].copy() for f in plant.feet]
         self.slip = np.zeros((len(plant.feet), 2))
-        self._mark()
-
-    def _mark(self):
-        d = self.plant.d
-        self.prev = [None if c is None else (c, d.xmat[f].reshape(3, 3).T @ (c - d.xpos[f])) for f, c in zip(self.plant.feet, self.plant.contact_centroids())]
 
     def step(self):
         """After a plant step: (max slip, max origin travel) over the feet, m."""
         d = self.plant.d
-        for k, (f, pc) in enumerate(zip(self.plant.feet, self.prev)):
-            if pc is not None:
-                self.slip[k] += (d.xpos[f] + d.xmat[f].reshape(3, 3) @ pc[1] - pc[0])[:2]
-        self._mark()
-        travel = max(np.linalg.norm((self.plant.d.xpos[f] - f0)[:2]) for f, f0 in zip(self.plant.feet, self.origin0))
+        self.slip += self.plant.contact_slip_velocities()[:, :2] * self.plant.m.opt.timestep
+        travel = max(np.linalg.norm((d.xpos[f] - f0)[:2]) for f, f0 in zip(self.plant.feet, self.origin0))
         return float(np.linalg.norm(self.slip, axis=1).max()), travel
 
 

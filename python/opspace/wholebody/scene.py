@@ -176,17 +176,23 @@ class MujocoTalos:
                         ratio = max(ratio, np.hypot(f6[1], f6[2]) / (MU * f6[0]))
         return out, ratio
 
-    def contact_centroids(self):
-        """Per foot: the mean of its contact points (world), or None when it has none."""
+    def contact_slip_velocities(self):
+        """Per foot (rows): the mean over its contact points of the foot's velocity relative
+        to the floor in the contact's tangent plane (world), MuJoCo's own ``efc_vel`` of the
+        last step's friction rows (elliptic cones); zero without contact."""
         m, d = self.m, self.d
-        acc = [[] for _ in self.feet]
+        out = np.zeros((len(self.feet), 3))
+        count = np.zeros(len(self.feet))
         for i in range(d.ncon):
             c = d.contact[i]
             b1, b2 = m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]
+            fr = c.frame.reshape(3, 3)
+            vt = d.efc_vel[c.efc_address + 1] * fr[1] + d.efc_vel[c.efc_address + 2] * fr[2]
             for k, fb in enumerate(self.feet):
                 if fb in (b1, b2):
-                    acc[k].append(c.pos.copy())
-        return [np.mean(a, axis=0) if a else None for a in acc]
+                    out[k] += vt if fb == b2 else -vt
+                    count[k] += 1
+        return out / np.maximum(count, 1)[:, None]
 
     def com(self):
         return self.d.subtree_com[self.base].copy()
