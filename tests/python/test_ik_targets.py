@@ -170,3 +170,20 @@ def test_out_of_reach_only_beyond_the_reach_otherwise_not_converged():
     r = robot.inverse_kinematics([2.5, 0.0, 0.0], "ee")
     assert r.reason == "out_of_reach" and r.restarts == 0
     assert abs(r.position_residual - (2.5 - np.sqrt(2 + 2 * np.cos(0.5)))) < 1e-6
+
+
+def test_default_seed_on_ball_joints():
+    # MJCF ball joints: the default seed (the middle of the ranges) must be a unit quaternion
+    # per ball joint; a zero one made every unseeded solve raise QuaternionError
+    from mjcf_models import dm_control_model
+
+    robot = opspace.Robot.from_mjcf(dm_control_model("ball_joints"))
+    for seed in range(5):
+        T = robot.frame_pose(robot.random_configuration(seed=seed), "gripsite")
+        for target in (T[:3, 3], T):
+            r = robot.inverse_kinematics(target, "gripsite")
+            assert r.success, r
+            got = robot.frame_pose(r.q, "gripsite")
+            assert np.linalg.norm(got[:3, 3] - T[:3, 3]) < 1e-6
+            for i in (0, 4):  # the two ball joints' quaternions stay unit
+                assert abs(np.linalg.norm(r.q[i:i + 4]) - 1.0) < 1e-9

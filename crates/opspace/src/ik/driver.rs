@@ -21,21 +21,10 @@ struct RunResult {
 }
 
 /// The seed used when none is given: the middle of each bounded 1-dof joint's range, 0
-/// for an unbounded one, the identity pose for a floating base (writes q, nq entries).
+/// (clamped into the limits) for an unbounded one, the identity pose for a floating or ball
+/// joint ([`crate::model::Joint::middle`]; writes q, nq entries).
 pub fn middle_configuration_into(model: &Model, q: &mut [f64]) {
-    for j in &model.joints {
-        let i = j.idx_q;
-        match j.kind {
-            JointKind::Floating => {
-                q[i..i + 7].copy_from_slice(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
-            }
-            JointKind::Fixed => {}
-            _ => {
-                let (lo, hi) = (model.lower[i], model.upper[i]);
-                q[i] = if lo.is_finite() && hi.is_finite() { 0.5 * (lo + hi) } else { 0.0f64.clamp(lo, hi) };
-            }
-        }
-    }
+    model.middle_configuration_into(q);
 }
 
 /// Allocating form of [`middle_configuration_into`].
