@@ -29,6 +29,9 @@ use std::time::Duration;
 
 pub use crate::convert::{input, prepare, Input, Prepared};
 
+/// The output arrays of a call, in a fixed-capacity vector (no allocation besides the arrays).
+pub type Outputs<'py> = arrayvec::ArrayVec<Bound<'py, PyArrayDyn<f64>>, MAX_ARGS>;
+
 /// How often a thread waiting for a long call checks for signals.
 pub const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
@@ -349,7 +352,7 @@ pub fn run_multi<'py, F>(
     out_shapes: &[&[usize]],
     out: Option<&Bound<'py, PyAny>>,
     f: F,
-) -> PyResult<Vec<Bound<'py, PyArrayDyn<f64>>>>
+) -> PyResult<Outputs<'py>>
 where
     F: Fn(&Model, &mut Data, &[&[f64]], &mut [&mut [f64]]) -> opspace::Result<()> + Sync,
 {
@@ -366,7 +369,7 @@ pub fn run_multi_with<'py, X, F>(
     out: Option<&Bound<'py, PyAny>>,
     new_extra: impl Fn() -> X + Sync,
     f: F,
-) -> PyResult<Vec<Bound<'py, PyArrayDyn<f64>>>>
+) -> PyResult<Outputs<'py>>
 where
     F: Fn(&Model, &mut Data, &mut X, &[&[f64]], &mut [&mut [f64]]) -> opspace::Result<()> + Sync,
 {
@@ -374,7 +377,7 @@ where
     assert!(nout <= MAX_ARGS && nin <= MAX_ARGS, "at most {MAX_ARGS} inputs and outputs");
     // fixed-size arrays, not vectors: a single call allocates only its outputs
     let (mut ins, mut ptrs) = ([InView::NONE; MAX_ARGS], [OutView(std::ptr::null_mut(), 0); MAX_ARGS]);
-    let mut outs = Vec::with_capacity(nout);
+    let mut outs = Outputs::new();
     for (i, s) in out_shapes.iter().enumerate() {
         let mut dims = [0usize; MAX_ARGS];
         let lead = usize::from(prepared.batch.is_some());

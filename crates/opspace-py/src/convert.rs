@@ -163,17 +163,18 @@ fn shape_str(s: &[usize]) -> String {
     }
 }
 
-/// Checked inputs: `batch` is None for single items, Some(N) for stacks.
+/// Checked inputs: `batch` is None for single items, Some(N) for stacks. The arrays sit
+/// in a fixed-capacity vector: a call allocates nothing for its inputs.
 pub struct Prepared<'py> {
     pub batch: Option<usize>,
-    pub arrays: Vec<(Bound<'py, PyArrayDyn<f64>>, usize)>,
+    pub arrays: arrayvec::ArrayVec<(Bound<'py, PyArrayDyn<f64>>, usize), MAX_ARGS>,
 }
 
 /// Converts and checks the shapes of the inputs: each is (width,) or (N, width), all alike.
 pub fn prepare<'py>(inputs: &[Input<'_, 'py>]) -> PyResult<Prepared<'py>> {
     assert!(inputs.len() <= MAX_ARGS, "at most {MAX_ARGS} array inputs");
     let mut batch: Option<Option<usize>> = None;
-    let mut arrays = Vec::with_capacity(inputs.len());
+    let mut arrays = arrayvec::ArrayVec::new();
     for inp in inputs {
         let a = as_f64_strided(inp.name, inp.obj)?;
         let shape = a.shape();
