@@ -271,8 +271,9 @@ class Robot:
         """A_G(q) (6, nv) with h_G = A_G q̇. Batchable."""
     def contact_dynamics(
         self, q: _ArrayLike, v: _ArrayLike, contacts: Sequence[Any], task: Union[Any, _Frame, _ArrayLike], jdot_v: Optional[_ArrayLike] = None
-    ) -> Dict[str, Any]:
-        """Λ*, μ*, p*, J*, N_s of a task on supports (control.Contact objects), and the predicted ground wrenches.
+    ) -> Union[Dict[str, Any], List[Dict[str, Any]]]:
+        """Λ*, μ*, p*, J*, N_s of a task on supports (control.Contact objects), and the predicted ground wrenches
+        (a dict, a list for a batch: q (N, nq), v (N, nv)).
         ``task``: a control.task / control.com_task / control.contact object, a frame, "com", or a Jacobian (m, nv) with ``jdot_v``."""
     def singularity_analysis(
         self, q: _ArrayLike, frame: _Frame, task: str = "pose", tol: Optional[float] = None, point: Optional[_ArrayLike] = None

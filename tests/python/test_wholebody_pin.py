@@ -61,6 +61,26 @@ def test_contact_dynamics_identities_on_solo12():
     assert np.isfinite(fz)
 
 
+def test_contact_dynamics_batches_give_the_single_state_answers():
+    r = opspace.Robot.from_urdf(erd_urdf("solo12"), floating_base=True)
+    feet = [control.contact(f) for f in ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]]
+    Q = np.stack([r.random_configuration(seed=s) for s in range(4)])
+    V = np.random.default_rng(5).normal(size=(4, r.nv)) * 0.3
+    task = control.com_task(goal=np.zeros(2), rows=(0, 2))
+    batch = r.contact_dynamics(Q, V, feet, task)
+    assert isinstance(batch, list) and len(batch) == 4
+    for k in range(4):
+        one = r.contact_dynamics(Q[k], V[k], feet, task)
+        assert set(one) == set(batch[k])
+        for key in ("Lambda", "mu", "p", "Jstar", "Ns"):
+            assert np.array_equal(one[key], batch[k][key]), key
+        assert all(np.array_equal(a, b) for a, b in zip(one["forces"], batch[k]["forces"]))
+    # distinct states give distinct answers (the batch does not repeat item 0)
+    assert not np.allclose(batch[0]["Lambda"], batch[1]["Lambda"])
+    with pytest.raises(opspace.ShapeError):
+        r.contact_dynamics(Q, V[:3], feet, task)
+
+
 def test_contact_dynamics_takes_the_controller_api_objects_on_solo12():
     """contact_dynamics' task as the controller API's objects: a com_task's Λ*, J* are those
     of "com" on its rows (Λ*_S = (S Λ*⁻¹ Sᵀ)⁻¹, J*_S = S J*), a task and a contact those of

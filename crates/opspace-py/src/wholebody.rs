@@ -336,7 +336,7 @@ impl PyRobot {
     /// Γ = J*ᵀ(μ* + p*). `task` ([`task_rows`]): a `control.task(...)`, a
     /// `control.com_task(...)` (its `rows`), a `control.contact(...)` (its 3 or 6 rows), a
     /// frame (its 6-D Jacobian at the origin), "com" (3 rows), or a Jacobian (m, nv) with
-    /// `jdot_v`.
+    /// `jdot_v`. A dict; batchable: q (N, nq) and v (N, nv) give a list of N dicts.
     #[pyo3(signature = (q, v, contacts, task, jdot_v=None))]
     fn contact_dynamics<'py>(
         &self,
@@ -346,17 +346,44 @@ impl PyRobot {
         contacts: &Bound<'py, PyAny>,
         task: &Bound<'py, PyAny>,
         jdot_v: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<Bound<'py, PyAny>> {
         let r = self.snap();
+        let cs = contacts_arg(&r.model, contacts)?;
+        // a batch: q (N, nq) and v (N, nv) give a list of N dicts, one state at a time
+        let p = prepare(&[input("q", q, r.model.nq), input("v", v, r.model.nv)])?;
+        match p.batch {
+            None => Ok(contact_dynamics_at(py, &r, q, v, &cs, task, jdot_v)?.into_any()),
+            Some(n) => {
+                let out = PyList::empty(py);
+                for k in 0..n {
+                    let (qk, vk) = (p.arrays[0].0.get_item(k)?, p.arrays[1].0.get_item(k)?);
+                    out.append(contact_dynamics_at(py, &r, &qk, &vk, &cs, task, jdot_v)?)?;
+                }
+                Ok(out.into_any())
+            }
+        }
+    }
+}
+
+/// `Robot.contact_dynamics` at one state.
+fn contact_dynamics_at<'py>(
+    py: Python<'py>,
+    r: &crate::robot::Snap<'_>,
+    q: &Bound<'py, PyAny>,
+    v: &Bound<'py, PyAny>,
+    cs: &[Contact],
+    task: &Bound<'py, PyAny>,
+    jdot_v: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    {
         let m: &opspace::Model = &r.model;
         let qv = dyn_vec_arg("q", q)?;
         let vv = dyn_vec_arg("v", v)?;
         m.check_q(&qv).py()?;
         m.check_v("v", &vv).py()?;
-        let cs = contacts_arg(m, contacts)?;
         let res = r.with_data(|d| -> PyResult<_> {
             let (j, h) = task_rows(m, d, &qv, &vv, task, jdot_v)?;
-            guarded(|| opspace::control::contact_dynamics(m, d, &qv, &vv, &cs, &j, &h)).py()
+            guarded(|| opspace::control::contact_dynamics(m, d, &qv, &vv, cs, &j, &h)).py()
         })?;
         let out = PyDict::new(py);
         out.set_item("Lambda", mat(py, &res.lambda))?;
@@ -366,7 +393,7 @@ impl PyRobot {
         out.set_item("Ns", mat(py, &res.ns))?;
         let mut forces = Vec::new();
         let mut o = 0;
-        for c in &cs {
+        for c in cs {
             forces.push(PyArray1::from_slice(py, &res.forces.as_slice()[o..o + c.dim()]));
             o += c.dim();
         }
