@@ -310,9 +310,7 @@ def test_the_demo_command_on_the_ur5_tool0(tmp_path):
     --frame tool0` (it diverged at 3.3 s): it ends normally, and the log it writes ends at the
     goal with the error never above its initial value."""
     import subprocess, sys
-    urdf = os.path.join(_erd_root(), "ur_description/urdf/ur5_robot.urdf")
-    if not os.path.exists(urdf):
-        pytest.skip("example-robot-data has no UR5")
+    urdf = erd_urdf("ur5")  # example-robot-data is a test dependency: a missing file fails
     r = subprocess.run([sys.executable, "-m", "opspace", "demo", "--urdf", urdf, "--frame", "tool0", "--out", str(tmp_path)],
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]

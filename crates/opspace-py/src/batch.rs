@@ -247,6 +247,27 @@ impl InView {
     }
 }
 
+/// The views of every input of `prepared` (the first `prepared.arrays.len()` set).
+fn views(prepared: &Prepared<'_>) -> [InView; MAX_ARGS] {
+    let mut v = [InView::NONE; MAX_ARGS];
+    for (i, slot) in v.iter_mut().take(prepared.arrays.len()).enumerate() {
+        *slot = InView::of(prepared, i);
+    }
+    v
+}
+
+/// Item k of each input: in place, or gathered into its buffer of `bufs`.
+///
+/// SAFETY: k is within every view's items (checked) and the arrays outlive `'a`.
+unsafe fn item_inputs<'a>(views: &[InView], bufs: &'a mut [Vec<f64>; MAX_ARGS], k: usize) -> [&'a [f64]; MAX_ARGS] {
+    const EMPTY: &[f64] = &[];
+    let mut ins: [&[f64]; MAX_ARGS] = [EMPTY; MAX_ARGS];
+    for ((slot, v), buf) in ins.iter_mut().zip(views).zip(bufs.iter_mut()) {
+        *slot = unsafe { v.item(k, buf) };
+    }
+    ins
+}
+
 /// The bytes an array spans: [lowest, highest] address (for the overlap test of `out=`).
 fn span(a: &Bound<'_, PyArrayDyn<f64>>) -> Option<(isize, isize)> {
     if a.len() == 0 {
@@ -376,7 +397,7 @@ where
     let (nin, nout) = (prepared.arrays.len(), out_shapes.len());
     assert!(nout <= MAX_ARGS && nin <= MAX_ARGS, "at most {MAX_ARGS} inputs and outputs");
     // fixed-size arrays, not vectors: a single call allocates only its outputs
-    let (mut ins, mut ptrs) = ([InView::NONE; MAX_ARGS], [OutView(std::ptr::null_mut(), 0); MAX_ARGS]);
+    let (ins, mut ptrs) = (views(prepared), [OutView(std::ptr::null_mut(), 0); MAX_ARGS]);
     let mut outs = Outputs::new();
     for (i, s) in out_shapes.iter().enumerate() {
         let mut dims = [0usize; MAX_ARGS];
@@ -392,19 +413,12 @@ where
         ptrs[i] = OutView(a.data(), s.iter().product());
         outs.push(a);
     }
-    for (i, v) in ins.iter_mut().take(nin).enumerate() {
-        *v = InView::of(prepared, i);
-    }
     let model = &robot.model;
     // gather buffers (they allocate only for an input whose items are not contiguous)
     let scratch = || -> ([Vec<f64>; MAX_ARGS], X) { (std::array::from_fn(|_| Vec::new()), new_extra()) };
     let item = |d: &mut Data, (bufs, x): &mut ([Vec<f64>; MAX_ARGS], X), k: usize| {
-        const EMPTY: &[f64] = &[];
-        let mut in_sl: [&[f64]; MAX_ARGS] = [EMPTY; MAX_ARGS];
-        for ((slot, v), buf) in in_sl.iter_mut().zip(&ins[..nin]).zip(bufs.iter_mut()) {
-            // SAFETY: k < the batch (or 0 for one item); the inputs live until the call returns
-            *slot = unsafe { v.item(k, buf) };
-        }
+        // SAFETY: k < the batch (or 0 for one item); the inputs live until the call returns
+        let in_sl = unsafe { item_inputs(&ins[..nin], bufs, k) };
         let mut out_sl: [&mut [f64]; MAX_ARGS] = Default::default();
         for (slot, p) in out_sl.iter_mut().zip(&ptrs[..nout]) {
             // SAFETY: item k writes only its own disjoint range of each output
@@ -482,12 +496,8 @@ where
         let mut bufs: [Vec<f64>; MAX_ARGS] = std::array::from_fn(|_| Vec::new());
         let x = robot.with_data(|d| {
             guarded(|| {
-                const EMPTY: &[f64] = &[];
-                let mut ins: [&[f64]; MAX_ARGS] = [EMPTY; MAX_ARGS];
-                for (k, (slot, buf)) in ins.iter_mut().zip(bufs.iter_mut()).take(nin).enumerate() {
-                    // SAFETY: one item (k = 0) of inputs that live until the call returns
-                    *slot = unsafe { InView::of(prepared, k).item(0, buf) };
-                }
+                // SAFETY: one item (k = 0) of inputs that live until the call returns
+                let ins = unsafe { item_inputs(&views(prepared)[..nin], &mut bufs, 0) };
                 f(&robot.model, d, &mut new_extra(), &ins[..nin])
             })
         })
