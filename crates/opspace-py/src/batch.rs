@@ -10,6 +10,8 @@
 //! * outputs are fresh uninitialised numpy arrays (every kernel writes all its output,
 //!   so each entry is written exactly once) or the caller's `out=` array; their sizes
 //!   are computed with checked arithmetic and an allocation that fails is a MemoryError;
+//!   a single call's output is the array of an earlier result that its caller dropped when
+//!   there is one of its shape ([`OutputCache`]: nobody can see the difference);
 //! * the items are cut into chunks (several per thread, for the balance on a loaded
 //!   machine), each chunk with its own `Data`;
 //! * the calling thread waits with the GIL released and checks for signals every
@@ -268,6 +270,131 @@ unsafe fn item_inputs<'a>(views: &[InView], bufs: &'a mut [Vec<f64>; MAX_ARGS], 
     ins
 }
 
+// ---------------------------------------------------------------- numpy's facts, looked up once
+
+/// numpy's ndarray type and its float64 descriptor (a static object of numpy's: every array
+/// that numpy makes as float64 in native byte order points to it), looked up once per process:
+/// the per-call checks compare pointers instead of asking numpy's C API.
+struct NumpyFacts {
+    array_type: Py<pyo3::types::PyType>,
+    f64_descr: Py<numpy::PyArrayDescr>,
+}
+
+static FACTS: pyo3::sync::PyOnceLock<NumpyFacts> = pyo3::sync::PyOnceLock::new();
+
+#[inline]
+fn facts(py: Python<'_>) -> &NumpyFacts {
+    FACTS.get_or_init(py, || NumpyFacts {
+        // SAFETY: numpy's type object, a static that lives as long as the process
+        array_type: unsafe { Bound::from_borrowed_ptr(py, npyffi::get_type_object(py, npyffi::NpyTypes::PyArray_Type).cast()).cast_into_unchecked().unbind() },
+        f64_descr: f64::get_dtype(py).unbind(),
+    })
+}
+
+/// `obj` as a float64 array when it is the common case, an exact ndarray of numpy's own float64
+/// descriptor, aligned (what [`crate::convert::as_f64_strided`] reads in place, decided by three
+/// pointer and flag reads); None otherwise (the general path decides).
+#[inline]
+pub fn plain_f64<'a, 'py>(obj: &'a Bound<'py, PyAny>) -> Option<&'a Bound<'py, PyArrayDyn<f64>>> {
+    let f = facts(obj.py());
+    let p = obj.as_ptr();
+    // SAFETY: the type pointer of a live object; the fields of an object of numpy's exact ndarray type
+    unsafe {
+        if pyo3::ffi::Py_TYPE(p) != f.array_type.as_ptr().cast() {
+            return None;
+        }
+        let a = &(*p.cast::<npyffi::PyArrayObject>()).fields;
+        if a.descr != f.f64_descr.as_ptr().cast() || a.flags & NPY_ARRAY_ALIGNED == 0 {
+            return None;
+        }
+        Some(obj.cast_unchecked())
+    }
+}
+
+/// How many outputs of single calls a robot keeps for reuse ([`OutputCache`]).
+const OUTPUT_SLOTS: usize = 8;
+/// The largest output (bytes) kept for reuse: a robot holds at most `OUTPUT_SLOTS` of them.
+const OUTPUT_MAX_BYTES: usize = 1 << 16;
+
+/// The outputs of a robot's single calls, handed out again once nobody holds them.
+///
+/// Making and freeing a numpy array (the object, its shape, its data; numpy's memory handler
+/// looked up in a context variable each time) is ~700 instructions, more than the work of a
+/// small call. A result that its caller dropped (the cache's reference is its only one) and
+/// that is still what it was made as (shape, strides, dtype, flags: `shape`, `strides` and
+/// `dtype` can be set in place; no base, no weak reference) cannot be observed by anyone: it is
+/// handed out again as the next result of its shape, as if freshly made. A result still held
+/// (a variable, a view, a memoryview, a weak reference) is never touched. Read and written with
+/// the GIL held only (the robot's GIL cell).
+#[derive(Default)]
+pub struct OutputCache {
+    slots: [Option<Py<PyArrayDyn<f64>>>; OUTPUT_SLOTS],
+    next: usize,
+}
+
+/// Whether `a` is an array of this cache that nobody else holds, unchanged since it was made as
+/// a C-contiguous float64 array of shape `dims`.
+fn unused(a: &Py<PyArrayDyn<f64>>, f: &NumpyFacts, dims: &[usize]) -> bool {
+    use npyffi::{NPY_ARRAY_C_CONTIGUOUS, NPY_ARRAY_OWNDATA, NPY_ARRAY_WRITEBACKIFCOPY};
+    const FRESH: std::ffi::c_int = NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_OWNDATA | NPY_ARRAY_ALIGNED | NPY_ARRAY_WRITEABLE;
+    let p = a.as_ptr();
+    // SAFETY: a live object (the cache holds a reference) of numpy's exact ndarray type (checked first)
+    unsafe {
+        if pyo3::ffi::Py_REFCNT(p) != 1 || pyo3::ffi::Py_TYPE(p) != f.array_type.as_ptr().cast() {
+            return false;
+        }
+        let a = &(*p.cast::<npyffi::PyArrayObject>()).fields;
+        if a.flags & FRESH != FRESH || a.flags & NPY_ARRAY_WRITEBACKIFCOPY != 0 || !a.base.is_null() || !a.weakreflist.is_null() || a.descr != f.f64_descr.as_ptr().cast() || a.nd as usize != dims.len() {
+            return false;
+        }
+        // numpy's C-order strides of a fresh array (a zero dimension counts as one)
+        let mut stride = 8 as npy_intp;
+        for k in (0..dims.len()).rev() {
+            if *a.dimensions.add(k) != dims[k] as npy_intp || *a.strides.add(k) != stride {
+                return false;
+            }
+            stride *= (dims[k] as npy_intp).max(1);
+        }
+        true
+    }
+}
+
+impl OutputCache {
+    /// An unused array of shape `dims` from the cache (a new reference), or None.
+    fn take<'py>(&mut self, py: Python<'py>, dims: &[usize]) -> Option<Bound<'py, PyArrayDyn<f64>>> {
+        let f = facts(py);
+        self.slots.iter().flatten().find(|a| unused(a, f, dims)).map(|a| a.bind(py).clone())
+    }
+    /// Keeps `a` (a fresh output) for reuse, in a free slot, else in the slot of an unused array,
+    /// else in the next slot in turn; returns the reference it replaces (to be dropped outside the cell).
+    fn keep(&mut self, a: &Bound<'_, PyArrayDyn<f64>>) -> Option<Py<PyArrayDyn<f64>>> {
+        // SAFETY: reference counts of live objects (the GIL is held)
+        let k = self
+            .slots
+            .iter()
+            .position(|s| s.as_ref().is_none_or(|x| unsafe { pyo3::ffi::Py_REFCNT(x.as_ptr()) } == 1))
+            .unwrap_or_else(|| {
+                self.next = (self.next + 1) % OUTPUT_SLOTS;
+                self.next
+            });
+        self.slots[k].replace(a.clone().unbind())
+    }
+}
+
+/// An output of a single call of shape `dims`: an unused one of the robot's ([`OutputCache`]), or
+/// a fresh one ([`new_output`]) that the robot keeps for reuse when it is small.
+pub fn single_output<'py>(py: Python<'py>, robot: &Snap<'_>, dims: &[usize]) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    if let Some(a) = robot.outputs(py, |c| c.take(py, dims)) {
+        return Ok(a);
+    }
+    let a = new_output(py, dims)?;
+    if a.len().saturating_mul(8) <= OUTPUT_MAX_BYTES {
+        let replaced = robot.outputs(py, |c| c.keep(&a));
+        drop(replaced); // (outside the cell: freeing an array is numpy code)
+    }
+    Ok(a)
+}
+
 /// The bytes an array spans: [lowest, highest] address (for the overlap test of `out=`).
 fn span(a: &Bound<'_, PyArrayDyn<f64>>) -> Option<(isize, isize)> {
     if a.len() == 0 {
@@ -305,11 +432,12 @@ pub fn new_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, P
         *x = n as npy_intp;
     }
     // SAFETY: the numpy C API with a new reference to the float64 descriptor (the call steals it)
+    let f = facts(py);
     let ptr = unsafe {
         PY_ARRAY_API.PyArray_NewFromDescr(
             py,
-            npyffi::get_type_object(py, npyffi::NpyTypes::PyArray_Type),
-            f64::get_dtype(py).into_dtype_ptr(),
+            f.array_type.as_ptr().cast(),
+            f.f64_descr.clone_ref(py).into_bound(py).into_dtype_ptr(),
             dims.len() as std::ffi::c_int,
             d.as_mut_ptr(),
             std::ptr::null_mut(),
@@ -396,16 +524,18 @@ where
 {
     let (nin, nout) = (prepared.arrays.len(), out_shapes.len());
     assert!(nout <= MAX_ARGS && nin <= MAX_ARGS, "at most {MAX_ARGS} inputs and outputs");
-    // fixed-size arrays, not vectors: a single call allocates only its outputs
+    let Some(n) = prepared.batch else {
+        return run_one(py, robot, prepared, out_shapes, out, new_extra, f);
+    };
+    // fixed-size arrays, not vectors: the batch's bookkeeping allocates nothing per item
     let (ins, mut ptrs) = (views(prepared), [OutView(std::ptr::null_mut(), 0); MAX_ARGS]);
     let mut outs = Outputs::new();
     for (i, s) in out_shapes.iter().enumerate() {
         let mut dims = [0usize; MAX_ARGS];
-        let lead = usize::from(prepared.batch.is_some());
-        assert!(s.len() + lead <= MAX_ARGS, "at most {MAX_ARGS} dimensions");
-        dims[0] = prepared.batch.unwrap_or(0);
-        dims[lead..lead + s.len()].copy_from_slice(s);
-        let dims = &dims[..lead + s.len()];
+        assert!(s.len() < MAX_ARGS, "at most {MAX_ARGS} dimensions");
+        dims[0] = n;
+        dims[1..1 + s.len()].copy_from_slice(s);
+        let dims = &dims[..1 + s.len()];
         let a = match out.filter(|o| i == 0 && !o.is_none()) {
             Some(o) => out_arg(o, dims, prepared)?,
             None => new_output(py, dims)?,
@@ -417,7 +547,7 @@ where
     // gather buffers (they allocate only for an input whose items are not contiguous)
     let scratch = || -> ([Vec<f64>; MAX_ARGS], X) { (std::array::from_fn(|_| Vec::new()), new_extra()) };
     let item = |d: &mut Data, (bufs, x): &mut ([Vec<f64>; MAX_ARGS], X), k: usize| {
-        // SAFETY: k < the batch (or 0 for one item); the inputs live until the call returns
+        // SAFETY: k < the batch; the inputs live until the call returns
         let in_sl = unsafe { item_inputs(&ins[..nin], bufs, k) };
         let mut out_sl: [&mut [f64]; MAX_ARGS] = Default::default();
         for (slot, p) in out_sl.iter_mut().zip(&ptrs[..nout]) {
@@ -426,13 +556,68 @@ where
         }
         f(model, d, x, &in_sl[..nin], &mut out_sl[..nout])
     };
-    match prepared.batch {
-        None => robot.with_data(|d| guarded(|| item(d, &mut scratch(), 0))).py()?,
-        Some(n) => {
-            batch_map(py, model, n, scratch, item)?;
-        }
-    }
+    batch_map(py, model, n, scratch, item)?;
     Ok(outs)
+}
+
+/// The single item of [`run_multi_with`] (1-D inputs), on the robot's workspace with the GIL
+/// held: the inputs read in place (a strided one gathered), the outputs fresh or the caller's.
+/// Its own code, not the batch's with n = 1: no views of every input slot, no per-item
+/// closure, no array of eight gather buffers (a single call's bookkeeping is most of its cost
+/// for the small models).
+#[inline]
+fn run_one<'py, X, F>(
+    py: Python<'py>,
+    robot: &Snap<'_>,
+    prepared: &Prepared<'py>,
+    out_shapes: &[&[usize]],
+    out: Option<&Bound<'py, PyAny>>,
+    new_extra: impl Fn() -> X,
+    f: F,
+) -> PyResult<Outputs<'py>>
+where
+    F: Fn(&Model, &mut Data, &mut X, &[&[f64]], &mut [&mut [f64]]) -> opspace::Result<()>,
+{
+    let mut outs = Outputs::new();
+    for (i, s) in out_shapes.iter().enumerate() {
+        outs.push(match out.filter(|o| i == 0 && !o.is_none()) {
+            Some(o) => out_arg(o, s, prepared)?,
+            None => single_output(py, robot, s)?,
+        });
+    }
+    let mut gathered: [Vec<f64>; MAX_ARGS] = Default::default();
+    let ins = one_item(prepared, &mut gathered);
+    let mut out_sl: [&mut [f64]; MAX_ARGS] = Default::default();
+    for (slot, a) in out_sl.iter_mut().zip(&outs) {
+        // SAFETY: a C-contiguous float64 array of the call's (fresh, or checked by out_arg)
+        *slot = unsafe { std::slice::from_raw_parts_mut(a.data(), a.len()) };
+    }
+    let nin = prepared.arrays.len();
+    robot.with_data(|d| guarded(|| f(&robot.model, d, &mut new_extra(), &ins[..nin], &mut out_sl[..outs.len()]))).py()?;
+    Ok(outs)
+}
+
+/// The numbers of each single (1-D) input of `prepared`: in place when contiguous, else
+/// gathered into its buffer of `gathered`.
+#[inline]
+fn one_item<'a>(prepared: &'a Prepared<'_>, gathered: &'a mut [Vec<f64>; MAX_ARGS]) -> [&'a [f64]; MAX_ARGS] {
+    const EMPTY: &[f64] = &[];
+    let mut ins: [&[f64]; MAX_ARGS] = [EMPTY; MAX_ARGS];
+    for ((slot, (a, width)), buf) in ins.iter_mut().zip(&prepared.arrays).zip(gathered.iter_mut()) {
+        let stride = a.strides().first().map_or(8, |s| *s / 8);
+        // SAFETY: a 1-D aligned float64 array of `width` numbers (prepare checked), alive for 'a
+        *slot = unsafe {
+            if *width == 0 {
+                EMPTY
+            } else if stride == 1 {
+                std::slice::from_raw_parts(a.data(), *width)
+            } else {
+                buf.extend((0..*width as isize).map(|i| *a.data().offset(i * stride)));
+                buf
+            }
+        };
+    }
+    ins
 }
 
 /// [`run_multi`] with one output (`out`: the caller's array for it, or None).
@@ -492,16 +677,9 @@ where
     if prepared.batch.is_none() && !given {
         // one item: the float itself, no 0-d array in between
         let nin = prepared.arrays.len();
-        assert!(nin <= MAX_ARGS, "at most {MAX_ARGS} inputs");
-        let mut bufs: [Vec<f64>; MAX_ARGS] = std::array::from_fn(|_| Vec::new());
-        let x = robot.with_data(|d| {
-            guarded(|| {
-                // SAFETY: one item (k = 0) of inputs that live until the call returns
-                let ins = unsafe { item_inputs(&views(prepared)[..nin], &mut bufs, 0) };
-                f(&robot.model, d, &mut new_extra(), &ins[..nin])
-            })
-        })
-        .py()?;
+        let mut gathered: [Vec<f64>; MAX_ARGS] = Default::default();
+        let ins = one_item(prepared, &mut gathered);
+        let x = robot.with_data(|d| guarded(|| f(&robot.model, d, &mut new_extra(), &ins[..nin]))).py()?;
         return Ok(x.into_pyobject(py)?.into_any());
     }
     let a = run_with(py, robot, prepared, &[], out, new_extra, |m, d, x, i, o| {

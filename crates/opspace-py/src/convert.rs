@@ -135,7 +135,16 @@ pub fn as_f64_array<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<
 /// A float64 numpy array of `obj`, read in place when it already is one (aligned,
 /// native byte order, any strides: a batch reads its items where numpy holds them),
 /// else converted by [`as_f64_array`].
+#[inline]
 pub fn as_f64_strided<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    match crate::batch::plain_f64(obj) {
+        Some(a) => Ok(a.clone()), // (the common case, decided without numpy's C API)
+        None => as_f64_strided_other(name, obj),
+    }
+}
+
+#[inline(never)]
+fn as_f64_strided_other<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
         // (the cast accepts native byte order only: a '>f8' array is converted)
         if a.is_exact_instance_of::<numpy::PyUntypedArray>() && a.is_aligned() {
@@ -171,6 +180,7 @@ pub struct Prepared<'py> {
 }
 
 /// Converts and checks the shapes of the inputs: each is (width,) or (N, width), all alike.
+#[inline]
 pub fn prepare<'py>(inputs: &[Input<'_, 'py>]) -> PyResult<Prepared<'py>> {
     assert!(inputs.len() <= MAX_ARGS, "at most {MAX_ARGS} array inputs");
     let mut batch: Option<Option<usize>> = None;
@@ -181,33 +191,35 @@ pub fn prepare<'py>(inputs: &[Input<'_, 'py>]) -> PyResult<Prepared<'py>> {
         let this = match shape.len() {
             1 if shape[0] == inp.width => None,
             2 if shape[1] == inp.width => Some(shape[0]),
-            _ => {
-                return Err(error_of_class(
-                    "ShapeError",
-                    format!("{}: expected shape ({},) or (N, {}), got {}", inp.name, inp.width, inp.width, shape_str(shape)),
-                ))
-            }
+            _ => return Err(shape_error(inp, shape)),
         };
         match batch {
             None => batch = Some(this),
-            Some(b) if b != this => {
-                let first = inputs[0].name;
-                return Err(error_of_class(
-                    "ShapeError",
-                    format!(
-                        "{} and {} must both be single or both batches of the same length: got {} and {}",
-                        first,
-                        inp.name,
-                        shape_str(arrays.first().map(|(x, _): &(Bound<'py, PyArrayDyn<f64>>, usize)| x.shape()).unwrap_or(&[])),
-                        shape_str(shape)
-                    ),
-                ));
-            }
+            Some(b) if b != this => return Err(mismatch_error(inputs, &arrays, inp, shape)),
             _ => {}
         }
         arrays.push((a, inp.width));
     }
     Ok(Prepared { batch: batch.flatten(), arrays })
+}
+
+#[cold]
+fn shape_error(inp: &Input<'_, '_>, shape: &[usize]) -> PyErr {
+    error_of_class("ShapeError", format!("{}: expected shape ({},) or (N, {}), got {}", inp.name, inp.width, inp.width, shape_str(shape)))
+}
+
+#[cold]
+fn mismatch_error<'py>(inputs: &[Input<'_, 'py>], arrays: &[(Bound<'py, PyArrayDyn<f64>>, usize)], inp: &Input<'_, 'py>, shape: &[usize]) -> PyErr {
+    error_of_class(
+        "ShapeError",
+        format!(
+            "{} and {} must both be single or both batches of the same length: got {} and {}",
+            inputs[0].name,
+            inp.name,
+            shape_str(arrays.first().map(|(x, _)| x.shape()).unwrap_or(&[])),
+            shape_str(shape)
+        ),
+    )
 }
 
 pub use crate::batch::{batch_map, guarded, interruptible, map_items, run, run_multi, run_multi_with, run_scalar, run_scalar_with, run_with};

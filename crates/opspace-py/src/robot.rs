@@ -1,5 +1,6 @@
 //! The `Robot` class: construction, model facts and configurations (kinematics in `kinematics.rs`).
 
+use crate::batch::OutputCache;
 use crate::convert::{error_of_class, frame_arg, input, matrix_arg, prepare, run, vec_arg, Count, PyResultExt, Seed, UInt};
 use crate::pickle::Recipe;
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
@@ -31,12 +32,14 @@ pub struct PyRobot {
     pub(crate) recipe: Mutex<Option<Recipe>>,
 }
 
-/// What only calls holding the GIL read or write: the current model and the last
+/// What only calls holding the GIL read or write: the current model, the last
 /// frame name looked up (a reference to the str object, so identity is a safe key;
-/// repeated calls with the same name skip the hash lookup).
+/// repeated calls with the same name skip the hash lookup) and the outputs of single
+/// calls kept for reuse.
 struct State {
     model: Arc<Model>,
     frame: Option<(Py<PyString>, usize)>,
+    outputs: OutputCache,
 }
 
 /// A cell read and written only with the GIL held: every Python call holds it when it
@@ -113,6 +116,10 @@ impl Snap<'_> {
         }
         Ok(id)
     }
+    /// `f` of the robot's cache of single-call outputs (`f` must not run Python code).
+    pub(crate) fn outputs<R>(&self, py: Python<'_>, f: impl FnOnce(&mut OutputCache) -> R) -> R {
+        self.robot.state.with(py, |s| f(&mut s.outputs))
+    }
     /// Runs `f` on a workspace for this model: the robot's own one if no other call
     /// holds it (never waits), else a spare one.
     pub fn with_data<R>(&self, f: impl FnOnce(&mut Data) -> R) -> R {
@@ -149,7 +156,7 @@ impl PyRobot {
         PyRobot {
             work: Mutex::new(Workspace::new(&model)),
             spare: Mutex::new(Vec::new()),
-            state: GilCell(std::cell::UnsafeCell::new(State { model, frame: None })),
+            state: GilCell(std::cell::UnsafeCell::new(State { model, frame: None, outputs: OutputCache::default() })),
             recipe: Mutex::new(None),
         }
     }
