@@ -196,3 +196,18 @@ def test_whole_body_controller_pickles():
     c2 = pickle.loads(pickle.dumps(c))
     assert type(c2) is type(c)
     assert np.array_equal(c2.torque(0.0, q, v), c.torque(0.0, q, v))
+
+
+@pytest.mark.parametrize("name, extra, shape", [("mass_matrix", (), (7, 7)), ("gravity", (), (7,))])
+def test_a_large_out_is_the_same_numbers(panda, name, extra, shape):
+    """A batch `out=` of 8 MB or more is written with non-temporal stores (batch.rs,
+    stream_copy), its items of an odd number of floats alternately 16-byte aligned or not:
+    the same numbers, bit for bit, as the fresh batch and as the single calls."""
+    n = (8 << 20) // (8 * int(np.prod(shape))) + 3
+    Q = panda.random_configuration(seed=6, n=n)
+    f = getattr(panda, name)
+    out = np.full((n,) + shape, np.nan)
+    assert f(Q, *extra, out=out) is out
+    assert np.array_equal(out, f(Q, *extra))
+    for k in (0, 1, n // 2, n - 2, n - 1):
+        assert np.array_equal(out[k], f(Q[k], *extra))

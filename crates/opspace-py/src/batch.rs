@@ -166,11 +166,13 @@ where
                     match guarded(|| f(&mut d, &mut x, k)) {
                         Ok(t) => done.push(t),
                         Err(e) => {
+                            store_fence();
                             first_failed.fetch_min(k, Ordering::Relaxed);
                             return Err(Stop::Failed(k, e));
                         }
                     }
                 }
+                store_fence(); // (the chunk's streamed outputs are visible before it reports)
                 Ok(done)
             })
             .collect::<Vec<Result<Vec<T>, Stop>>>())
@@ -482,6 +484,52 @@ fn out_arg<'py>(out: &Bound<'py, PyAny>, dims: &[usize], prepared: &Prepared<'py
     Ok(a.clone())
 }
 
+/// Whether batches stream their large `out=` arrays (x86-64: SSE2's non-temporal stores).
+const STREAMING: bool = cfg!(target_arch = "x86_64");
+/// The smallest batch output (bytes) that is streamed: twice this core's L2 (a smaller one
+/// stays in the caches, where ordinary stores are cheaper).
+const STREAM_MIN_BYTES: usize = 8 << 20;
+
+/// Copies `src` to `dst` with non-temporal stores where `dst` is 16-byte aligned (the ends
+/// with ordinary stores); the same numbers, bit for bit.
+///
+/// SAFETY: `dst` is valid for `src.len()` writes that nothing else reads or writes meanwhile.
+#[inline]
+unsafe fn stream_copy(dst: *mut f64, src: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    unsafe {
+        use std::arch::x86_64::{_mm_loadu_pd, _mm_stream_pd};
+        let n = src.len();
+        let mut i = 0;
+        if (dst as usize) % 16 != 0 && n > 0 {
+            *dst = src[0];
+            i = 1;
+        }
+        while i + 2 <= n {
+            _mm_stream_pd(dst.add(i), _mm_loadu_pd(src.as_ptr().add(i)));
+            i += 2;
+        }
+        if i < n {
+            *dst.add(i) = src[i];
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    unsafe {
+        std::ptr::copy_nonoverlapping(src.as_ptr(), dst, src.len())
+    }
+}
+
+/// Orders a thread's non-temporal stores before its later stores (x86-64's sfence): a chunk
+/// of a batch runs it before it reports its results.
+#[inline]
+fn store_fence() {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: an instruction of SSE, baseline on x86-64
+    unsafe {
+        std::arch::x86_64::_mm_sfence()
+    }
+}
+
 /// An output's memory for the workers: item k owns `[k·item, (k+1)·item)`.
 #[derive(Clone, Copy)]
 struct OutView(*mut f64, usize);
@@ -544,12 +592,33 @@ where
         outs.push(a);
     }
     let model = &robot.model;
-    // gather buffers (they allocate only for an input whose items are not contiguous)
-    let scratch = || -> ([Vec<f64>; MAX_ARGS], X) { (std::array::from_fn(|_| Vec::new()), new_extra()) };
-    let item = |d: &mut Data, (bufs, x): &mut ([Vec<f64>; MAX_ARGS], X), k: usize| {
+    // a large `out=` is written with non-temporal stores (no read of its lines from memory
+    // before they are written: half the memory traffic), each item through a staging buffer.
+    // (Not a fresh output: the kernel has just zeroed its pages through the cache, where
+    // ordinary stores find them; measured, streaming made the fresh Talos A batch slower.)
+    let item_len: usize = ptrs[..nout].iter().map(|p| p.1).sum();
+    let given = out.is_some_and(|o| !o.is_none());
+    let stream = STREAMING && given && item_len.saturating_mul(n).saturating_mul(8) >= STREAM_MIN_BYTES;
+    // gather buffers (they allocate only for an input whose items are not contiguous), the staging buffer
+    let scratch = || -> ([Vec<f64>; MAX_ARGS], Vec<f64>, X) { (std::array::from_fn(|_| Vec::new()), vec![0.0; if stream { item_len } else { 0 }], new_extra()) };
+    let item = |d: &mut Data, (bufs, stage, x): &mut ([Vec<f64>; MAX_ARGS], Vec<f64>, X), k: usize| {
         // SAFETY: k < the batch; the inputs live until the call returns
         let in_sl = unsafe { item_inputs(&ins[..nin], bufs, k) };
         let mut out_sl: [&mut [f64]; MAX_ARGS] = Default::default();
+        if stream {
+            let mut rest = &mut stage[..];
+            for (slot, p) in out_sl.iter_mut().zip(&ptrs[..nout]) {
+                let (a, b) = std::mem::take(&mut rest).split_at_mut(p.1);
+                *slot = a;
+                rest = b;
+            }
+            f(model, d, x, &in_sl[..nin], &mut out_sl[..nout])?;
+            for (o, p) in out_sl[..nout].iter().zip(&ptrs[..nout]) {
+                // SAFETY: item k writes only its own disjoint range of each output
+                unsafe { stream_copy(p.0.add(k * p.1), o) };
+            }
+            return Ok(());
+        }
         for (slot, p) in out_sl.iter_mut().zip(&ptrs[..nout]) {
             // SAFETY: item k writes only its own disjoint range of each output
             *slot = unsafe { std::slice::from_raw_parts_mut(p.0.add(k * p.1), p.1) };
