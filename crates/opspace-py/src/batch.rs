@@ -235,7 +235,8 @@ impl InView {
     }
     /// Item k: in place when its numbers are contiguous, else gathered into `buf`.
     ///
-    /// SAFETY: the array outlives `'a` (k is checked).
+    /// # Safety
+    /// The array outlives `'a` (k is checked).
     pub unsafe fn item<'a>(&self, k: usize, buf: &'a mut Vec<f64>) -> &'a [f64] {
         assert!(k < self.items, "batch item {k} of {}", self.items);
         if self.width == 0 {
@@ -501,7 +502,7 @@ unsafe fn stream_copy(dst: *mut f64, src: &[f64]) {
         use std::arch::x86_64::{_mm_loadu_pd, _mm_stream_pd};
         let n = src.len();
         let mut i = 0;
-        if (dst as usize) % 16 != 0 && n > 0 {
+        if !(dst as usize).is_multiple_of(16) && n > 0 {
             *dst = src[0];
             i = 1;
         }
