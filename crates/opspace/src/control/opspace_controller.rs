@@ -433,7 +433,6 @@ fn one_task_torque(
     task.update(&estimate.model, &estimate.data, t, v)?;
     let factor = estimate.factor()?;
     osd::lambda_inverse(&factor, &task.j, &mut task.dynamics)?;
-    status[0] = osd::invert_lambda(task.regularization, &mut task.dynamics)?;
     let bg = &estimate.data.dynamics.tau; // b̂ + ĝ
     task.rhs.copy_from(&task.fstar);
     task.rhs -= &task.jdot_v;
@@ -451,7 +450,24 @@ fn one_task_torque(
             gamma.fill(0.0);
         }
     }
-    task.force.gemv(1.0, &task.dynamics.lambda, &task.rhs, 0.0);
+    // F = Λ rhs: with a singularity treatment, Λ is formed only where the treatment may
+    // engage (`treated_spd_apply`: two triangular solves otherwise); `task.dynamics.lambda`
+    // is then scratch (nothing reads the controller's Λ after the tick)
+    task.force.copy_from(&task.rhs);
+    status[0] = match task.regularization.treatment() {
+        Some(tr) => {
+            let td = &mut task.dynamics;
+            td.has_reference = false;
+            let r = crate::linalg::treated_spd_apply(&td.lambda_inv, None, &td.unit_groups, tr, &mut td.treatment, &mut td.lambda, task.force.as_mut_slice())?;
+            td.status = r.into();
+            td.status
+        }
+        None => {
+            let s = osd::invert_lambda(task.regularization, &mut task.dynamics)?;
+            task.force.gemv(1.0, &task.dynamics.lambda, &task.rhs, 0.0);
+            s
+        }
+    };
     gamma.gemv_tr(1.0, &task.j, &task.force, 1.0);
     out.copy_from_slice(gamma.as_slice());
     Ok(())

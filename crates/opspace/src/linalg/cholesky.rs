@@ -19,7 +19,7 @@ pub fn cholesky(g: &mut [f64], n: usize, threshold: f64) -> std::result::Result<
 
 /// The body of [`cholesky`], inlined where n is a constant (see [`spd_inverse`]).
 #[inline(always)]
-fn cholesky_kernel(g: &mut [f64], n: usize, threshold: f64) -> std::result::Result<(), (usize, f64)> {
+pub(crate) fn cholesky_kernel(g: &mut [f64], n: usize, threshold: f64) -> std::result::Result<(), (usize, f64)> {
     for j in 0..n {
         let mut d = g[j * n + j];
         for k in 0..j {
@@ -45,6 +45,12 @@ fn cholesky_kernel(g: &mut [f64], n: usize, threshold: f64) -> std::result::Resu
 
 /// Solves (L Lᵀ) x = x in place (L from [`cholesky`]).
 pub fn chol_solve(l: &[f64], n: usize, x: &mut [f64]) {
+    chol_solve_kernel(l, n, x)
+}
+
+/// The body of [`chol_solve`], inlined where n is a constant.
+#[inline(always)]
+pub(crate) fn chol_solve_kernel(l: &[f64], n: usize, x: &mut [f64]) {
     for i in 0..n {
         let mut s = x[i];
         for k in 0..i {
@@ -99,7 +105,7 @@ pub fn cholesky_inverse(c: &mut [f64], n: usize, out: &mut [f64]) {
 
 /// The body of [`cholesky_inverse`], inlined where n is a constant (see [`spd_inverse`]).
 #[inline(always)]
-fn cholesky_inverse_kernel(c: &mut [f64], n: usize, out: &mut [f64]) {
+pub(crate) fn cholesky_inverse_kernel(c: &mut [f64], n: usize, out: &mut [f64]) {
     for j in 0..n {
         out[j * n + j] = 1.0 / c[j * n + j];
         for i in j + 1..n {

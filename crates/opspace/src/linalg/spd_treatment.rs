@@ -136,17 +136,19 @@ const ZERO_DIAGONAL: f64 = 1e-30;
 /// group), so that C = S M S is dimensionless and, inside a group, rotations of the axes
 /// change nothing.
 fn unit_scales(diag: &[f64], groups: &[u8], scale: &mut DVector<f64>) {
-    let m = diag.len();
+    let (m, scale) = (diag.len(), scale.as_mut_slice());
     let group = |i: usize| groups.get(i).copied().unwrap_or(0);
     let dmax = diag.iter().copied().fold(0.0f64, f64::max);
     for i in 0..m {
-        if i > 0 && group(i) == group(i - 1) {
-            scale[i] = scale[i - 1]; // the same group as the row before (the usual layout)
+        let gi = group(i);
+        // a group met before (the same as the row before in the usual layout) has its scale
+        if let Some(k) = (0..i).rev().find(|&k| group(k) == gi) {
+            scale[i] = scale[k];
             continue;
         }
         let (mut sum, mut count) = (0.0, 0.0);
-        for (k, &d) in diag.iter().enumerate() {
-            if group(k) == group(i) {
+        for (k, &d) in diag.iter().enumerate().skip(i) {
+            if group(k) == gi {
                 sum += d;
                 count += 1.0;
             }
@@ -165,9 +167,9 @@ fn unit_scales(diag: &[f64], groups: &[u8], scale: &mut DVector<f64>) {
 /// group, so μ_max ≥ 1), and compares M with the reference otherwise — for a lower-priority
 /// task, M is its Λ⁻¹ in the nullspace of the tasks above and the reference its own Λ⁻¹, so a
 /// task the higher ones leave no room for is singular even when it has one row.
-/// C is factored once (Cholesky) and inverted; when the norms of C and C⁻¹ prove that every
-/// ratio is at or above `t.engages_below()` ([`no_ratio_below`]), that C⁻¹ is the result,
-/// unchanged. Otherwise C = Σ μ_i w_i w_iᵀ (Jacobi) and
+/// When one factorization of C shifted by its bounded spectrum proves that every ratio is at
+/// or above `t.engages_below()` ([`no_ratio_below`]), the result is the plain C⁻¹ (from the
+/// Cholesky factor of C), unchanged. Otherwise C = Σ μ_i w_i w_iᵀ (Jacobi) and
 /// `out` = S (Σ f(μ_i) w_i w_iᵀ) S with f from the treatment; a zero group gets nothing.
 /// Writes `out`, the workspace and its directions. Allocates nothing.
 /// Errors: invalid parameters, shapes.
@@ -180,10 +182,83 @@ pub fn treated_spd_inverse(
     out: &mut DMatrix<f64>,
 ) -> Result<SpdTreatmentReport> {
     t.validate()?;
-    let m = m_in.nrows();
-    if m_in.ncols() != m || out.shape() != (m, m) || ws.c.nrows() != m || reference.is_some_and(|r| r.len() != m) {
-        return Err(Error::shape("treated inverse", format!("({m}, {m}) with a workspace and reference for {m}"), format!("M {:?}, out {:?}, workspace {}", m_in.shape(), out.shape(), ws.c.nrows())));
+    check_shapes(m_in, reference, ws, out, None)?;
+    if equilibrate_and_factor(m_in, reference, groups, t.engages_below(), ws, out) {
+        let m = m_in.nrows();
+        let (l, o) = (ws.vectors.as_mut_slice(), out.as_mut_slice());
+        match m {
+            6 => super::cholesky::cholesky_inverse_kernel(&mut l[..36], 6, &mut o[..36]),
+            3 => super::cholesky::cholesky_inverse_kernel(&mut l[..9], 3, &mut o[..9]),
+            _ => super::cholesky::cholesky_inverse_kernel(l, m, o),
+        }
+        scale_both_sides(out, &ws.scale);
+        return Ok(report_regular(ws));
     }
+    treat_by_eigen(t, ws, out)
+}
+
+/// `x` ← M⁻¹ x with the treated inverse of [`treated_spd_inverse`] (the same M⁻¹, the same
+/// report and workspace), without forming M⁻¹ in the regular case: there x ← S C⁻¹ S x by
+/// the two triangular solves of the Cholesky factor of C that the proof of
+/// [`no_ratio_below`] leaves, and `inverse` is only scratch (its content is unspecified);
+/// where a treatment may engage, `inverse` receives the treated M⁻¹ and x ← M⁻¹ x.
+/// For a caller that needs M⁻¹ only applied to one vector (the one-task control tick's
+/// Λ (F* − J̇q̇ − J q̈₀)). Allocates nothing. Errors: invalid parameters, shapes.
+pub fn treated_spd_apply(
+    m_in: &DMatrix<f64>,
+    reference: Option<&[f64]>,
+    groups: &[u8],
+    t: SpdTreatment,
+    ws: &mut SpdTreatmentWork,
+    inverse: &mut DMatrix<f64>,
+    x: &mut [f64],
+) -> Result<SpdTreatmentReport> {
+    t.validate()?;
+    check_shapes(m_in, reference, ws, inverse, Some(x.len()))?;
+    let m = m_in.nrows();
+    if equilibrate_and_factor(m_in, reference, groups, t.engages_below(), ws, inverse) {
+        let (s, l) = (ws.scale.as_slice(), ws.vectors.as_slice());
+        for (xi, si) in x.iter_mut().zip(s) {
+            *xi *= si;
+        }
+        match m {
+            6 => super::cholesky::chol_solve_kernel(&l[..36], 6, &mut x[..6]),
+            3 => super::cholesky::chol_solve_kernel(&l[..9], 3, &mut x[..3]),
+            _ => super::cholesky::chol_solve_kernel(l, m, x),
+        }
+        for (xi, si) in x.iter_mut().zip(s) {
+            *xi *= si;
+        }
+        return Ok(report_regular(ws));
+    }
+    let report = treat_by_eigen(t, ws, inverse)?;
+    let tmp = ws.values.as_mut_slice(); // (the eigenvalues are not read after treat_by_eigen)
+    tmp.copy_from_slice(x);
+    let inv = inverse.as_slice();
+    for (r, xr) in x.iter_mut().enumerate() {
+        *xr = (0..m).map(|c| inv[c * m + r] * tmp[c]).sum();
+    }
+    Ok(report)
+}
+
+fn check_shapes(m_in: &DMatrix<f64>, reference: Option<&[f64]>, ws: &SpdTreatmentWork, out: &DMatrix<f64>, x: Option<usize>) -> Result<()> {
+    let m = m_in.nrows();
+    if m_in.ncols() != m || out.shape() != (m, m) || ws.c.nrows() != m || reference.is_some_and(|r| r.len() != m) || x.is_some_and(|n| n != m) {
+        return Err(Error::shape(
+            "treated inverse",
+            format!("({m}, {m}) with a workspace, reference and vector for {m}"),
+            format!("M {:?}, out {:?}, workspace {}, vector {x:?}", m_in.shape(), out.shape(), ws.c.nrows()),
+        ));
+    }
+    Ok(())
+}
+
+/// The common first steps of [`treated_spd_inverse`] and [`treated_spd_apply`]: S (from the
+/// reference or M's own diagonal) and C = S M S into `ws.c`; then, when [`no_ratio_below`]
+/// proves that no treatment engages, the Cholesky factor of C into the lower triangle of
+/// `ws.vectors` and true. `scratch` (m × m) is overwritten.
+fn equilibrate_and_factor(m_in: &DMatrix<f64>, reference: Option<&[f64]>, groups: &[u8], tau: f64, ws: &mut SpdTreatmentWork, scratch: &mut DMatrix<f64>) -> bool {
+    let m = m_in.nrows();
     match reference {
         Some(d) => unit_scales(d, groups, &mut ws.scale),
         None => {
@@ -194,31 +269,42 @@ pub fn treated_spd_inverse(
             unit_scales(values.as_slice(), groups, scale);
         }
     }
-    let s = &ws.scale;
-    for c in 0..m {
-        for r in 0..m {
-            ws.c[(r, c)] = s[r] * m_in[(r, c)] * s[c];
-        }
+    let (s, a, c, l, sc) = (ws.scale.as_slice(), m_in.as_slice(), ws.c.as_mut_slice(), ws.vectors.as_mut_slice(), scratch.as_mut_slice());
+    // 6-D and 3-D tasks: the kernels on buffers of a known size (unrolled, no bounds checks)
+    match m {
+        6 => regular_factor(&s[..6], &a[..36], &mut c[..36], &mut l[..36], &mut sc[..36], 6, tau),
+        3 => regular_factor(&s[..3], &a[..9], &mut c[..9], &mut l[..9], &mut sc[..9], 3, tau),
+        _ => regular_factor(s, a, c, l, sc, m, tau),
     }
-    // the fast, unchanged case: one factorization of C, and the proof of `no_ratio_below`
-    if super::cholesky::spd_inverse(&ws.c, 0.0, &mut ws.vectors, out) && no_ratio_below(t.engages_below(), &ws.c, out) {
-        scale_both_sides(out, s);
-        return Ok(report_regular(ws));
-    }
-    treat_by_eigen(t, ws, out)
 }
 
-/// An upper bound of the spectral radius of the symmetric X: min(‖X‖_F, ‖X‖_∞), the
-/// Frobenius norm (√Σλ_i² ≥ max |λ_i|) and the largest absolute row sum (an induced norm,
-/// so ≥ every |λ_i|; Gershgorin). The Frobenius norm is at most √m max |λ_i|, where the
-/// trace (the former bound, Σ μ_i for C positive semi-definite) can be m μ_max.
-fn spectral_radius_bound(x: &DMatrix<f64>) -> f64 {
-    let m = x.nrows();
+/// C = S M S, then [`no_ratio_below`] and the factor of C (see [`equilibrate_and_factor`]).
+#[inline(always)]
+fn regular_factor(s: &[f64], a: &[f64], c: &mut [f64], l: &mut [f64], shifted: &mut [f64], m: usize, tau: f64) -> bool {
+    for col in 0..m {
+        for r in 0..m {
+            c[col * m + r] = s[r] * a[col * m + r] * s[col];
+        }
+    }
+    // the proof first: a state it does not clear goes to the eigen path without a second factorization
+    if !no_ratio_below(tau, c, shifted, m) {
+        return false;
+    }
+    l.copy_from_slice(c);
+    super::cholesky::cholesky_kernel(l, m, 0.0).is_ok()
+}
+
+/// An upper bound of the spectral radius of the symmetric X (m × m, column-major):
+/// min(‖X‖_F, ‖X‖_∞), the Frobenius norm (√Σλ_i² ≥ max |λ_i|) and the largest absolute row
+/// sum (an induced norm, so ≥ every |λ_i|; Gershgorin), each at most √m max |λ_i| (the
+/// trace, Σ μ_i for X positive semi-definite, can be m μ_max).
+#[inline(always)]
+fn spectral_radius_bound(x: &[f64], m: usize) -> f64 {
     let (mut frobenius2, mut row_sum_max) = (0.0f64, 0.0f64);
     for r in 0..m {
         let mut row_sum = 0.0;
         for c in 0..m {
-            let v = x[(r, c)];
+            let v = x[c * m + r];
             frobenius2 += v * v;
             row_sum += v.abs();
         }
@@ -227,32 +313,36 @@ fn spectral_radius_bound(x: &DMatrix<f64>) -> f64 {
     frobenius2.sqrt().min(row_sum_max)
 }
 
-/// Whether every ratio r_i = μ_i / max(μ_max, 1) of the eigenvalues μ_i of C is ≥ `tau`,
-/// proved from C and its inverse Z = C⁻¹ (C positive definite: its Cholesky factorization
-/// succeeded), without the eigen-decomposition.
+/// Whether every ratio r_i = μ_i / max(μ_max, 1) of the eigenvalues μ_i of the symmetric C
+/// (m × m, column-major) is ≥ `tau`, proved by one Cholesky factorization, without the
+/// eigen-decomposition (`shifted`, m × m, is overwritten).
 ///
-/// Proof. Z is symmetric positive definite with eigenvalues 1/μ_i, so its largest is
-/// 1/μ_min ≤ β_Z := [`spectral_radius_bound`](Z), i.e. μ_min ≥ 1/β_Z; and
-/// μ_max ≤ β_C := [`spectral_radius_bound`](C). Hence, for every i,
-/// r_i ≥ μ_min / max(μ_max, 1) ≥ 1 / (β_Z · max(β_C, 1)),
-/// and 1 ≥ τ · β_Z · max(β_C, 1) gives r_i ≥ τ for all i. No treatment then engages: the
-/// blended weight is 1 for r ≥ upper = τ, the adaptive damping k(r_min) = 0 for
-/// r_min ≥ threshold = τ, and the truncation keeps every direction with r ≥ threshold; the
-/// treated inverse of C is Σ w_i w_iᵀ / μ_i = C⁻¹, the Z already computed. The condition is
-/// sufficient only: a false "no" (bounds up to √m too large) costs the eigen path, never a
-/// skipped treatment. In floating point Z carries a relative error of order κ(C)·ε (≤ 10⁻¹²
-/// near τ = 10⁻³), so a state within that of the threshold may be classified either way,
-/// as it may by the eigen path's own rounding.
-fn no_ratio_below(tau: f64, c: &DMatrix<f64>, z: &DMatrix<f64>) -> bool {
-    let (beta_c, beta_z) = (spectral_radius_bound(c), spectral_radius_bound(z));
-    tau * beta_z * beta_c.max(1.0) <= 1.0
+/// Proof. With β := [`spectral_radius_bound`](C) ≥ μ_max and s := τ · max(β, 1), a Cholesky
+/// factorization of C − s I with positive pivots proves C − s I positive definite, i.e.
+/// μ_min > s. Hence, for every i, r_i ≥ μ_min / max(μ_max, 1) > τ · max(β, 1) / max(μ_max, 1)
+/// ≥ τ. No treatment then engages: the blended weight is 1 for r ≥ upper = τ, the adaptive
+/// damping k(r_min) = 0 for r_min ≥ threshold = τ, and the truncation keeps every direction
+/// with r ≥ threshold; the treated inverse of C is Σ w_i w_iᵀ / μ_i = C⁻¹. The condition is
+/// sufficient only: a false "no" (β up to √m times μ_max) costs the eigen path, never a
+/// skipped treatment. In floating point the factorization is that of C − s I + E with
+/// ‖E‖ of order m ε ‖C‖, so a state within that of the threshold may be classified either
+/// way, as it may by the eigen path's own rounding.
+#[inline(always)]
+fn no_ratio_below(tau: f64, c: &[f64], shifted: &mut [f64], m: usize) -> bool {
+    let shift = tau * spectral_radius_bound(c, m).max(1.0);
+    shifted.copy_from_slice(c);
+    for i in 0..m {
+        shifted[i * m + i] -= shift;
+    }
+    super::cholesky::cholesky_kernel(shifted, m, 0.0).is_ok()
 }
 
 fn scale_both_sides(out: &mut DMatrix<f64>, s: &DVector<f64>) {
     let m = out.nrows();
+    let (o, s) = (out.as_mut_slice(), s.as_slice());
     for c in 0..m {
         for r in 0..m {
-            out[(r, c)] *= s[r] * s[c];
+            o[c * m + r] *= s[r] * s[c];
         }
     }
 }
@@ -260,9 +350,14 @@ fn scale_both_sides(out: &mut DMatrix<f64>, s: &DVector<f64>) {
 /// The report of the fast path: no direction below the threshold (its eigen-directions are
 /// not computed; `directions` become the axes with ratio and weight 1).
 fn report_regular(ws: &mut SpdTreatmentWork) -> SpdTreatmentReport {
-    ws.directions.fill_with_identity();
-    ws.ratios.fill(1.0);
-    ws.weights.fill(1.0);
+    let m = ws.ratios.len();
+    let d = ws.directions.as_mut_slice();
+    d.fill(0.0);
+    for i in 0..m {
+        d[i * m + i] = 1.0;
+    }
+    ws.ratios.as_mut_slice().fill(1.0);
+    ws.weights.as_mut_slice().fill(1.0);
     SpdTreatmentReport { applied: false, singular: 0, dropped: 0, min_ratio: None }
 }
 
@@ -287,8 +382,10 @@ fn treat_by_eigen(t: SpdTreatment, ws: &mut SpdTreatmentWork, out: &mut DMatrix<
     };
     // the kept fraction μ f(μ) of a direction's inverse
     let weight = |mu: f64| (mu.max(0.0) * inverse(mu)).min(1.0);
-    out.fill(0.0);
     let mut report = SpdTreatmentReport { applied: false, singular: 0, dropped: 0, min_ratio: Some(r_min) };
+    // (on slices: column-major m × m, entry (r, c) at c·m + r)
+    let (o, v, s) = (out.as_mut_slice(), vectors.as_slice(), scale.as_slice());
+    o.fill(0.0);
     for i in 0..m {
         let (mu, f) = (values[i], inverse(values[i]));
         if ratio(mu) < t.engages_below() {
@@ -298,32 +395,40 @@ fn treat_by_eigen(t: SpdTreatment, ws: &mut SpdTreatmentWork, out: &mut DMatrix<
             report.dropped += 1;
             continue;
         }
-        for b in 0..m {
-            let vb = vectors[(b, i)] * f;
-            for a in 0..m {
-                out[(a, b)] += vectors[(a, i)] * vb;
+        let vi = &v[i * m..(i + 1) * m];
+        for (b, ob) in o.chunks_exact_mut(m).enumerate() {
+            let vb = vi[b] * f;
+            for (oa, va) in ob.iter_mut().zip(vi) {
+                *oa += va * vb;
             }
         }
     }
-    scale_both_sides(out, scale);
+    // out = S (·) S
+    for (c, oc) in o.chunks_exact_mut(m).enumerate() {
+        for (r, x) in oc.iter_mut().enumerate() {
+            *x *= s[r] * s[c];
+        }
+    }
     report.applied = report.singular > 0;
     // the directions by increasing ratio, in M's coordinates (u ∝ S w; a zero group's rows keep w)
     for (k, o) in order.iter_mut().enumerate() {
         *o = k;
     }
     order.sort_unstable_by(|&p, &q| values[p].total_cmp(&values[q]));
+    let d = directions.as_mut_slice();
     for (col, &i) in order.iter().enumerate() {
-        let mut norm = 0.0;
-        for r in 0..m {
-            let x = vectors[(r, i)] * if scale[r] > 0.0 { scale[r] } else { 1.0 };
-            directions[(r, col)] = x;
-            norm += x * x;
+        let (vi, dc) = (&v[i * m..(i + 1) * m], &mut d[col * m..(col + 1) * m]);
+        let (mut norm, mut big) = (0.0, 0.0f64);
+        for ((x, &w), &sr) in dc.iter_mut().zip(vi).zip(s) {
+            *x = w * if sr > 0.0 { sr } else { 1.0 };
+            norm += *x * *x;
+            if x.abs() > big.abs() {
+                big = *x;
+            }
         }
-        let norm = norm.sqrt();
-        let big = (0..m).map(|r| directions[(r, col)]).fold(0.0f64, |acc, x| if x.abs() > acc.abs() { x } else { acc });
-        let sign = if big < 0.0 { -1.0 } else { 1.0 };
-        for r in 0..m {
-            directions[(r, col)] *= sign / norm;
+        let f = (if big < 0.0 { -1.0 } else { 1.0 }) / norm.sqrt();
+        for x in dc.iter_mut() {
+            *x *= f;
         }
         ratios[col] = ratio(values[i]);
         weights[col] = weight(values[i]);
@@ -426,7 +531,7 @@ mod tests {
             let d: Vec<f64> = (0..6).map(|_| 6.0 * rng.uniform() - 3.0).collect();
             let x = with_spectrum(&mut rng, &d);
             let rho = d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            let b = spectral_radius_bound(&x);
+            let b = spectral_radius_bound(x.as_slice(), 6);
             assert!(b >= rho * (1.0 - 1e-12) && b <= rho * 6f64.sqrt() * (1.0 + 1e-12), "bound {b} for ρ {rho}");
         }
     }

@@ -148,6 +148,12 @@ pub struct Regularized {
     pub min_ratio: Option<f64>,
 }
 
+impl From<crate::linalg::SpdTreatmentReport> for Regularized {
+    fn from(r: crate::linalg::SpdTreatmentReport) -> Self {
+        Regularized { applied: r.applied, dropped: r.dropped, singular: r.singular, min_ratio: r.min_ratio }
+    }
+}
+
 /// The operational-space quantities of one task, with their workspace.
 ///
 /// Built by [`TaskDynamics::new`] for a task dimension m (allocates); the
@@ -236,8 +242,14 @@ pub(crate) fn check_task<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, j: &Matrix
             format!("({}, {}) (TaskDynamics::new/resize)", out.m, out.n),
         ));
     }
-    // (x · 0 is 0 for finite x, NaN otherwise: one pass without branches)
-    let s: f64 = j.iter().map(|x| x * 0.0).sum();
+    // (x · 0 is 0 for finite x, NaN otherwise: one pass without branches, on the slice when
+    // the storage is contiguous, the usual case)
+    let s: f64 = if j.data.is_contiguous() {
+        // SAFETY: a contiguous storage holds exactly nrows · ncols entries
+        unsafe { j.data.as_slice_unchecked() }.iter().map(|x| x * 0.0).sum()
+    } else {
+        j.iter().map(|x| x * 0.0).sum()
+    };
     if s != 0.0 {
         if let Some((index, &value)) = j.iter().enumerate().find(|(_, x)| !x.is_finite()) {
             return Err(Error::NonFinite { what: "task Jacobian".into(), index, value });
