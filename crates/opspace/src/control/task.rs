@@ -74,6 +74,12 @@ pub struct FrameTask {
     pub xd_log: DVector<f64>,
     // workspaces used by the controllers
     pub(crate) j6: DMatrix<f64>,
+    /// The rows are those of J0 in its order (x, y, z and the orientation): J is J0.
+    full: bool,
+    /// The last orientation target and its rotation vector (a constant target's logarithm
+    /// is taken once).
+    last_rd: Mat3,
+    last_rvd: Vec3,
     pub(crate) pd: [f64; 3],
     pub(crate) pd_dot: [f64; 3],
     pub(crate) pd_ddot: [f64; 3],
@@ -133,6 +139,9 @@ impl FrameTask {
             x_log: DVector::zeros(m),
             xd_log: DVector::zeros(m),
             j6: DMatrix::zeros(6, n),
+            full: linear == [0, 1, 2] && angular.is_some(),
+            last_rd: Mat3::from_element(f64::NAN),
+            last_rvd: Vec3::zeros(),
             pd: [0.0; 3],
             pd_dot: [0.0; 3],
             pd_ddot: [0.0; 3],
@@ -245,16 +254,26 @@ impl FrameTask {
     /// for the state whose velocity is `v`. Writes every public state field.
     pub fn update(&mut self, model: &Model, data: &Data, t: f64, v: &[f64]) -> Result<()> {
         let x = kinematics::frame_pose(model, data, self.frame)?;
-        kinematics::frame_jacobian(model, data, self.frame, &self.point, Expressed::World, &mut self.j6)?;
-        let h = kinematics::frame_jacobian_dot_times_v(model, data, self.frame, &self.point, Expressed::World)?;
         let nl = self.linear.len();
+        if self.full {
+            kinematics::frame_jacobian(model, data, self.frame, &self.point, Expressed::World, &mut self.j)?;
+        } else {
+            kinematics::frame_jacobian(model, data, self.frame, &self.point, Expressed::World, &mut self.j6)?;
+            for (r, &axis) in self.linear.iter().enumerate() {
+                self.j.row_mut(r).copy_from(&self.j6.row(axis));
+            }
+            if self.angular.is_some() {
+                for k in 0..3 {
+                    self.j.row_mut(nl + k).copy_from(&self.j6.row(3 + k));
+                }
+            }
+        }
+        let h = kinematics::frame_jacobian_dot_times_v(model, data, self.frame, &self.point, Expressed::World)?;
         for (r, &axis) in self.linear.iter().enumerate() {
-            self.j.row_mut(r).copy_from(&self.j6.row(axis));
             self.jdot_v[r] = h[axis];
         }
         if self.angular.is_some() {
             for k in 0..3 {
-                self.j.row_mut(nl + k).copy_from(&self.j6.row(3 + k));
                 self.jdot_v[nl + k] = h[3 + k];
             }
         }
@@ -273,7 +292,11 @@ impl FrameTask {
             let (rd, wd, ad) = self.orientation_target.sample(t);
             let e = orientation_error(kind, &x.rot, &rd);
             let rv = crate::task::rotation::log_so3(&x.rot);
-            let rvd = crate::task::rotation::log_so3(&rd);
+            if rd != self.last_rd {
+                self.last_rd = rd;
+                self.last_rvd = crate::task::rotation::log_so3(&rd);
+            }
+            let rvd = self.last_rvd;
             for k in 0..3 {
                 self.error[nl + k] = e[k];
                 self.xd_dot[nl + k] = wd[k];
