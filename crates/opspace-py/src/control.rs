@@ -46,6 +46,11 @@ impl PyController {
     }
 }
 
+/// The largest nv whose ticks run with the GIL held: an arm's tick takes 1–3 µs, of which
+/// releasing and re-taking the GIL would be a measurable part, and in that time no other
+/// Python thread is kept waiting long (the interpreter's switch interval is 5 ms).
+const GIL_HELD_MAX_NV: usize = 12;
+
 /// How often a reader waiting for a controller's lock checks for signals.
 const LOCK_POLL: std::time::Duration = std::time::Duration::from_micros(200);
 
@@ -57,6 +62,13 @@ impl PyController {
     fn with_lock<R>(&self, py: Python<'_>, f: impl FnOnce(&mut dyn Controller) -> R) -> PyResult<R> {
         let mut c = self.lock(py)?;
         Ok(f(&mut **c))
+    }
+
+    /// Whether a tick releases the GIL: the whole-body controller (its QP) and robots above
+    /// [`GIL_HELD_MAX_NV`] dofs, whose ticks are long enough for other threads to gain more
+    /// than the release costs.
+    fn releases_gil(&self) -> bool {
+        self.kind == "whole_body" || self.nv > GIL_HELD_MAX_NV
     }
 
     /// The controller's lock, waited for without the GIL and with Ctrl-C checks.
@@ -81,15 +93,22 @@ impl PyController {
         opspace::error::check_finite("t", &[t]).py()?;
         let qa = crate::convert::as_f64_array("q", q)?;
         let va = crate::convert::as_f64_array("v", v)?;
-        let out = PyArray1::<f64>::zeros(py, self.nv, false);
+        // SAFETY (uninitialised output): every `Controller::torque` writes all of `out_tau` when
+        // it succeeds, and on an error the array is dropped, never returned
+        let out = unsafe { PyArray1::<f64>::new(py, self.nv, false) };
         {
             let (qs, vs) = unsafe { (qa.as_slice()?, va.as_slice()?) };
             let o = unsafe { out.as_slice_mut()? };
             // wait for the lock without the GIL (a simulation on another thread holds it with the
-            // GIL released, and needs the GIL back to return), then tick without the GIL
+            // GIL released, and needs the GIL back to return); then tick, without the GIL only
+            // where the tick is long enough for that to pay (see `releases_gil`)
             let mut guard = self.lock(py)?;
             let c: &mut dyn Controller = &mut **guard;
-            py.detach(|| guarded(|| c.torque(t, qs, vs, o))).py()?;
+            if self.releases_gil() {
+                py.detach(|| guarded(|| c.torque(t, qs, vs, o))).py()?;
+            } else {
+                guarded(|| c.torque(t, qs, vs, o)).py()?;
+            }
         }
         Ok(out)
     }

@@ -35,9 +35,79 @@ pub fn jacobi_eigen(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>, w: &mut DVector<
     // 6-D and 3-D tasks: the same kernel on buffers of a known size, unrolled without
     // bounds checks (as `cholesky::spd_inverse` does)
     match m {
-        6 => jacobi_kernel(&mut a[..36], &mut v[..36], &mut w[..6], 6),
-        3 => jacobi_kernel(&mut a[..9], &mut v[..9], &mut w[..3], 3),
+        6 => jacobi_fixed::<6>(a, v, w),
+        3 => jacobi_fixed::<3>(a, v, w),
         _ => jacobi_kernel(a, v, w, m),
+    }
+}
+
+/// [`jacobi_kernel`] for N × N, on stack arrays (`x[col][row]`) that the compiler unrolls:
+/// the same operations in the same order, so the same results to the bit.
+#[inline(always)]
+fn jacobi_fixed<const N: usize>(a_in: &mut [f64], v_out: &mut [f64], w: &mut [f64]) {
+    let mut a = [[0.0f64; N]; N];
+    for (c, col) in a.iter_mut().enumerate() {
+        col.copy_from_slice(&a_in[c * N..(c + 1) * N]);
+    }
+    let mut v = [[0.0f64; N]; N];
+    for (i, col) in v.iter_mut().enumerate() {
+        col[i] = 1.0;
+    }
+    let norm2: f64 = a_in[..N * N].iter().map(|x| x * x).sum();
+    for sweep in 0..64 {
+        let mut off = 0.0;
+        for q in 0..N {
+            for p in 0..q {
+                off += a[q][p] * a[q][p];
+            }
+        }
+        if off <= 1e-34 * norm2 || off == 0.0 {
+            break;
+        }
+        for p in 0..N {
+            for q in p + 1..N {
+                let apq = a[q][p];
+                let g = 100.0 * apq.abs();
+                if sweep > 3 && a[p][p].abs() + g == a[p][p].abs() && a[q][q].abs() + g == a[q][q].abs() {
+                    a[q][p] = 0.0;
+                    a[p][q] = 0.0;
+                    continue;
+                }
+                if apq == 0.0 {
+                    continue;
+                }
+                let (c, s, t) = jacobi_rotation((a[q][q] - a[p][p]) / (2.0 * apq));
+                for k in 0..N {
+                    if k == p || k == q {
+                        continue;
+                    }
+                    let (akp, akq) = (a[p][k], a[q][k]);
+                    let (np, nq) = (c * akp - s * akq, s * akp + c * akq);
+                    a[p][k] = np;
+                    a[k][p] = np;
+                    a[q][k] = nq;
+                    a[k][q] = nq;
+                }
+                a[p][p] -= t * apq;
+                a[q][q] += t * apq;
+                a[q][p] = 0.0;
+                a[p][q] = 0.0;
+                for r in 0..N {
+                    let (x, y) = (v[p][r], v[q][r]);
+                    v[p][r] = c * x - s * y;
+                    v[q][r] = s * x + c * y;
+                }
+            }
+        }
+    }
+    for i in 0..N {
+        w[i] = a[i][i];
+    }
+    for (c, col) in a.iter().enumerate() {
+        a_in[c * N..(c + 1) * N].copy_from_slice(col);
+    }
+    for (c, col) in v.iter().enumerate() {
+        v_out[c * N..(c + 1) * N].copy_from_slice(col);
     }
 }
 

@@ -272,10 +272,69 @@ fn equilibrate_and_factor(m_in: &DMatrix<f64>, reference: Option<&[f64]>, groups
     let (s, a, c, l, sc) = (ws.scale.as_slice(), m_in.as_slice(), ws.c.as_mut_slice(), ws.vectors.as_mut_slice(), scratch.as_mut_slice());
     // 6-D and 3-D tasks: the kernels on buffers of a known size (unrolled, no bounds checks)
     match m {
-        6 => regular_factor(&s[..6], &a[..36], &mut c[..36], &mut l[..36], &mut sc[..36], 6, tau),
-        3 => regular_factor(&s[..3], &a[..9], &mut c[..9], &mut l[..9], &mut sc[..9], 3, tau),
+        6 => regular_factor_fixed::<6>(s, a, c, l, tau),
+        3 => regular_factor_fixed::<3>(s, a, c, l, tau),
         _ => regular_factor(s, a, c, l, sc, m, tau),
     }
+}
+
+/// [`regular_factor`] for N × N on stack arrays (`cm[col][row]`), which the compiler keeps in
+/// registers and unrolls; the same arithmetic, except that the factorization multiplies by
+/// the reciprocal of each pivot's root.
+#[inline(always)]
+fn regular_factor_fixed<const N: usize>(s: &[f64], a: &[f64], c: &mut [f64], l: &mut [f64], tau: f64) -> bool {
+    let (s, a, c, l) = (&s[..N], &a[..N * N], &mut c[..N * N], &mut l[..N * N]);
+    let mut cm = [[0.0f64; N]; N];
+    let (mut frobenius2, mut row_sum) = (0.0f64, [0.0f64; N]);
+    for col in 0..N {
+        for r in 0..N {
+            let x = s[r] * a[col * N + r] * s[col];
+            cm[col][r] = x;
+            c[col * N + r] = x;
+            frobenius2 += x * x;
+            row_sum[r] += x.abs();
+        }
+    }
+    // β = min(‖C‖_F, ‖C‖_∞) (see `spectral_radius_bound`), then the proof of `no_ratio_below`
+    let beta = frobenius2.sqrt().min(row_sum.iter().copied().fold(0.0f64, f64::max));
+    let shift = tau * beta.max(1.0);
+    let mut shifted = cm;
+    for (i, col) in shifted.iter_mut().enumerate() {
+        col[i] -= shift;
+    }
+    if !cholesky_fixed(&mut shifted) || !cholesky_fixed(&mut cm) {
+        return false;
+    }
+    for col in 0..N {
+        l[col * N..(col + 1) * N].copy_from_slice(&cm[col]);
+    }
+    true
+}
+
+/// G = L Lᵀ in place on `g[col][row]` (lower triangle), pivots > 0 and finite.
+#[inline(always)]
+fn cholesky_fixed<const N: usize>(g: &mut [[f64; N]; N]) -> bool {
+    for j in 0..N {
+        let mut d = g[j][j];
+        for k in 0..j {
+            d -= g[k][j] * g[k][j];
+        }
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        if !(d > 0.0) || !d.is_finite() {
+            return false;
+        }
+        let root = d.sqrt();
+        g[j][j] = root;
+        let inv = 1.0 / root;
+        for i in j + 1..N {
+            let mut x = g[j][i];
+            for k in 0..j {
+                x -= g[k][i] * g[k][j];
+            }
+            g[j][i] = x * inv;
+        }
+    }
+    true
 }
 
 /// C = S M S, then [`no_ratio_below`] and the factor of C (see [`equilibrate_and_factor`]).
