@@ -186,7 +186,13 @@ fn one_task_closed_form_is_the_textbook_torque() {
         let q = model.random_configuration(s);
         let v: Vec<f64> = (0..7).map(|_| rng.normal()).collect();
         let q_d = model.random_configuration(200 + s);
-        let reg = if s % 2 == 0 { Regularization::None } else { Regularization::Damped { threshold: 10.0, k: 0.5 } };
+        // no treatment; a damping that always engages (the eigen path); the default blend (the
+        // regular case's triangular solves on most states)
+        let reg = match s % 3 {
+            0 => Regularization::None,
+            1 => Regularization::Damped { threshold: 10.0, k: 0.5 },
+            _ => Regularization::default(),
+        };
         for with_posture in [true, false] {
             let task = pose_task(&model, Vec3::new(0.3, 0.1, 0.5)).with_regularization(reg).unwrap();
             let mut ctl = OpspaceController::new(model.clone()).with_task(task).unwrap();
@@ -221,6 +227,8 @@ fn one_task_closed_form_is_the_textbook_torque() {
             }
             let err = (DVector::from_column_slice(&tau) - &want).abs().max();
             assert!(err < 1e-9 * want.abs().max().max(1.0), "state {s}, posture {with_posture}: |Γ − Γ_textbook| = {err:e}");
+            // and the same report of the singularity treatment as the general route
+            assert_eq!(ctl.status[0], td.status, "state {s}, posture {with_posture}");
         }
     }
 }

@@ -4,7 +4,7 @@
 //! from singularities, the reported directions, and the blend weight's smoothness.
 
 use nalgebra::{DMatrix, DVector};
-use opspace::linalg::{blend_weight, treated_spd_inverse, SpdTreatment, SpdTreatmentWork};
+use opspace::linalg::{blend_weight, treated_spd_apply, treated_spd_inverse, SpdTreatment, SpdTreatmentWork};
 use opspace::rng::Rng;
 
 const GROUPS: [u8; 6] = [0, 0, 0, 1, 1, 1];
@@ -123,4 +123,48 @@ fn the_blend_weight_is_continuous_with_its_slope() {
     for bad in [SpdTreatment::Blended { lower: 1e-3, upper: 1e-4 }, SpdTreatment::Blended { lower: 0.0, upper: 1e-3 }, SpdTreatment::Damped { threshold: 1e-3, k: 0.0 }, SpdTreatment::Truncated { threshold: f64::NAN }] {
         assert!(bad.validate().is_err(), "{bad:?}");
     }
+}
+
+/// `treated_spd_apply` (the control tick's Λ·x without Λ in the regular case) gives the
+/// treated inverse of `treated_spd_inverse` times x, the same report and the same reported
+/// directions, on both sides of the thresholds (6-D with unit groups, 3-D, and a size
+/// without a fixed-size kernel), for every treatment and for a reference scale.
+#[test]
+fn applying_the_treated_inverse_is_the_treated_inverse_times_the_vector() {
+    let mut rng = Rng::new(21);
+    let (mut regular, mut treated) = (0, 0);
+    for case in 0..120 {
+        let m = [6, 3, 5][case % 3];
+        let smallest = 10f64.powf(-6.0 * rng.uniform());
+        let g = DMatrix::from_fn(m, m, |_, _| rng.normal());
+        let q = g.qr().q();
+        let d = DVector::from_fn(m, |i, _| smallest.powf(i as f64 / (m - 1) as f64));
+        let units = DMatrix::from_diagonal(&DVector::from_fn(m, |i, _| if i < m / 2 { 0.3 } else { 20.0 }));
+        let a = &units * (&q * DMatrix::from_diagonal(&d) * q.transpose()) * &units;
+        let groups: Vec<u8> = (0..m).map(|i| u8::from(i >= m / 2)).collect();
+        let reference: Vec<f64> = (0..m).map(|i| a[(i, i)] * (1.0 + rng.uniform())).collect();
+        for t in treatments() {
+            for r in [None, Some(reference.as_slice())] {
+                let (mut ws1, mut inv) = (SpdTreatmentWork::new(m), DMatrix::zeros(m, m));
+                let rep1 = treated_spd_inverse(&a, r, &groups, t, &mut ws1, &mut inv).unwrap();
+                let x0 = DVector::from_fn(m, |_, _| rng.normal());
+                let (mut ws2, mut scratch) = (SpdTreatmentWork::new(m), DMatrix::zeros(m, m));
+                let mut x = x0.clone();
+                let rep2 = treated_spd_apply(&a, r, &groups, t, &mut ws2, &mut scratch, x.as_mut_slice()).unwrap();
+                assert_eq!(rep1, rep2, "case {case} {t:?}");
+                let want = &inv * &x0;
+                let err = (&x - &want).abs().max() / want.abs().max();
+                assert!(err < 1e-9, "case {case} m {m} {t:?}: Λx differs by {err:e} ({rep1:?})");
+                assert_eq!(ws1.directions, ws2.directions);
+                assert_eq!(ws1.ratios, ws2.ratios);
+                assert_eq!(ws1.weights, ws2.weights);
+                if rep1.min_ratio.is_none() { regular += 1 } else { treated += 1 }
+            }
+        }
+    }
+    assert!(regular > 100 && treated > 100, "regular {regular}, eigen path {treated}");
+    // a vector of the wrong length is a shape error
+    let mut ws = SpdTreatmentWork::new(6);
+    let (a, mut scratch) = (DMatrix::<f64>::identity(6, 6), DMatrix::zeros(6, 6));
+    assert!(treated_spd_apply(&a, None, &GROUPS, treatments()[0], &mut ws, &mut scratch, &mut [0.0; 5]).is_err());
 }

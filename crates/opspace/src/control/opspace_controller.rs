@@ -110,7 +110,16 @@ impl Posture {
         let n = m.nv;
         match &self.target {
             PostureTarget::Fixed(q_d) => {
-                m.difference(q_d, q, &mut ws.err_q)?;
+                // q ⊖ q_d joint by joint: q_d was checked against the model by `Posture::check`
+                // (and is fixed), so only q is checked here (not q_d again, as
+                // `Model::difference` would on every tick)
+                if q_d.len() != m.nq {
+                    return m.check_q(q_d); // (a posture not checked against this model)
+                }
+                check_vector("q", q, m.nq)?;
+                for j in &m.joints {
+                    j.difference(q_d, q, &mut ws.err_q);
+                }
                 for i in 0..n {
                     out[i] = -self.kp * ws.err_q[i] - self.kv * v[i];
                 }

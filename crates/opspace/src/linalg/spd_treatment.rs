@@ -139,6 +139,26 @@ fn unit_scales(diag: &[f64], groups: &[u8], scale: &mut DVector<f64>) {
     let (m, scale) = (diag.len(), scale.as_mut_slice());
     let group = |i: usize| groups.get(i).copied().unwrap_or(0);
     let dmax = diag.iter().copied().fold(0.0f64, f64::max);
+    let scale_of = |sum: f64, count: f64| {
+        let mean = sum / count;
+        if mean > ZERO_DIAGONAL * dmax && mean > 0.0 { 1.0 / mean.sqrt() } else { 0.0 }
+    };
+    // the usual layout, each group one run of rows in increasing order (a frame task: linear
+    // rows, then angular): one pass, the same sums in the same order as below
+    if (1..m).all(|i| group(i - 1) <= group(i)) {
+        let mut start = 0;
+        while start < m {
+            let mut end = start + 1;
+            while end < m && group(end) == group(start) {
+                end += 1;
+            }
+            let sum: f64 = diag[start..end].iter().sum();
+            let x = scale_of(sum, (end - start) as f64);
+            scale[start..end].fill(x);
+            start = end;
+        }
+        return;
+    }
     for i in 0..m {
         let gi = group(i);
         // a group met before (the same as the row before in the usual layout) has its scale
@@ -153,8 +173,7 @@ fn unit_scales(diag: &[f64], groups: &[u8], scale: &mut DVector<f64>) {
                 count += 1.0;
             }
         }
-        let mean = sum / count;
-        scale[i] = if mean > ZERO_DIAGONAL * dmax && mean > 0.0 { 1.0 / mean.sqrt() } else { 0.0 };
+        scale[i] = scale_of(sum, count);
     }
 }
 
