@@ -44,6 +44,7 @@ pub fn jacobi_eigen(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>, w: &mut DVector<
 /// [`jacobi_kernel`] for N × N, on stack arrays (`x[col][row]`) that the compiler unrolls:
 /// the same operations in the same order, so the same results to the bit.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)] // (indices as in the kernel it mirrors)
 fn jacobi_fixed<const N: usize>(a_in: &mut [f64], v_out: &mut [f64], w: &mut [f64]) {
     let mut a = [[0.0f64; N]; N];
     for (c, col) in a.iter_mut().enumerate() {

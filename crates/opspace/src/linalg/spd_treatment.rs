@@ -332,6 +332,7 @@ fn regular_factor_fixed<const N: usize>(s: &[f64], a: &[f64], c: &mut [f64], l: 
 
 /// G = L Lᵀ in place on `g[col][row]` (lower triangle), pivots > 0 and finite.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)] // (indices as in `cholesky::cholesky_kernel`)
 fn cholesky_fixed<const N: usize>(g: &mut [[f64; N]; N]) -> bool {
     for j in 0..N {
         let mut d = g[j][j];
