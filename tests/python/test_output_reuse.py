@@ -151,3 +151,23 @@ def test_threads_sharing_a_robot_see_their_own_results(panda):
     for t in ts:
         t.join()
     assert not bad
+
+
+def test_controller_torques_held_keep_their_values(panda):
+    """Controller.torque reuses its dropped results the same way (control.rs): a torque still
+    held keeps its value while later ticks run, and each tick's value is the tick's own."""
+    from opspace import control
+
+    c = control.operational_space(panda, [control.task("ee", goal=panda.frame_pose(panda.neutral(), "ee")[:3, 3] + 0.05, kp=100, kv=20)])
+    qs, v = states(panda, 8), np.full(panda.nv, 0.1)
+    fresh = [c.torque(0.0, q, v).copy() for q in qs]  # (the controller keeps no state between ticks)
+    held = []
+    for k, q in enumerate(qs):
+        tau = c.torque(0.0, q, v)
+        fresh_looking(tau, (panda.nv,))
+        assert np.array_equal(tau, fresh[k])
+        if k % 2:
+            held.append((k, tau))
+        c.torque(0.0, qs[0], v)  # dropped at once: its array is reused
+    for k, tau in held:
+        assert np.array_equal(tau, fresh[k])

@@ -314,6 +314,34 @@ pub fn plain_f64<'a, 'py>(obj: &'a Bound<'py, PyAny>) -> Option<&'a Bound<'py, P
     }
 }
 
+/// A cell read and written only with the GIL held: every Python call holds it when it
+/// starts and the GIL serialises them, so no lock (and no atomic operation) is needed;
+/// the code that runs without the GIL (batches, IK, the simulator) works on the model
+/// snapshot its call took. (A robot's state, a controller's output cache.)
+pub(crate) struct GilCell<T>(std::cell::UnsafeCell<T>);
+
+// SAFETY: the cell is only accessed through `with`, which needs a `Python` token (the GIL
+// held; this crate is built for the GIL-ful ABI, abi3), and `with`'s closures run no Python
+// code, so no other access can happen while one is in progress.
+unsafe impl<T: Send> Sync for GilCell<T> {}
+
+impl<T> GilCell<T> {
+    pub(crate) fn new(v: T) -> Self {
+        GilCell(std::cell::UnsafeCell::new(v))
+    }
+    /// `f` must not run Python code (that could re-enter the cell).
+    pub(crate) fn with<R>(&self, _py: Python<'_>, f: impl FnOnce(&mut T) -> R) -> R {
+        // SAFETY: see the `Sync` impl
+        f(unsafe { &mut *self.0.get() })
+    }
+}
+
+/// What keeps an [`OutputCache`] for its single calls (a robot, a controller).
+pub(crate) trait OutputOwner {
+    /// `f` of the cache (`f` must not run Python code).
+    fn outputs<R>(&self, py: Python<'_>, f: impl FnOnce(&mut OutputCache) -> R) -> R;
+}
+
 /// How many outputs of single calls a robot keeps for reuse ([`OutputCache`]).
 const OUTPUT_SLOTS: usize = 8;
 /// The largest output (bytes) kept for reuse: a robot holds at most `OUTPUT_SLOTS` of them.
@@ -384,9 +412,9 @@ impl OutputCache {
     }
 }
 
-/// An output of a single call of shape `dims`: an unused one of the robot's ([`OutputCache`]), or
-/// a fresh one ([`new_output`]) that the robot keeps for reuse when it is small.
-pub fn single_output<'py>(py: Python<'py>, robot: &Snap<'_>, dims: &[usize]) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+/// An output of a single call of shape `dims`: an unused one of the owner's ([`OutputCache`]: a
+/// robot's, a controller's), or a fresh one ([`new_output`]) that it keeps for reuse when it is small.
+pub(crate) fn single_output<'py>(py: Python<'py>, robot: &impl OutputOwner, dims: &[usize]) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     if let Some(a) = robot.outputs(py, |c| c.take(py, dims)) {
         return Ok(a);
     }

@@ -6,7 +6,8 @@ use crate::convert::*;
 use crate::robot::PyRobot;
 use crate::task::regularization;
 use crate::trajectory::{PyOrientationTrajectory, PyTrajectory};
-use numpy::{PyArray1, PyArrayMethods};
+use crate::batch::{single_output, GilCell, OutputCache, OutputOwner};
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
 use opspace::control::orientation::OrientationError;
 use opspace::control::trajectory::ConstantOrientation;
 use opspace::control::{ComputedTorque, Controller, ForceControl, FrameTask, JointPd, Law, OpspaceController, Posture, TaskPd};
@@ -28,11 +29,19 @@ pub struct PyController {
     pub(crate) nv: usize,
     /// The constructor call (pickling rebuilds the controller from it, in its initial state).
     call: Option<Call>,
+    /// Dropped torque arrays, handed out again (see `batch::OutputCache`).
+    outputs: GilCell<OutputCache>,
+}
+
+impl OutputOwner for PyController {
+    fn outputs<R>(&self, py: Python<'_>, f: impl FnOnce(&mut OutputCache) -> R) -> R {
+        self.outputs.with(py, f)
+    }
 }
 
 impl PyController {
     pub(crate) fn new(c: Box<dyn Controller>, kind: &'static str, nv: usize) -> Self {
-        PyController { inner: Mutex::new(c), kind, nv, call: None }
+        PyController { inner: Mutex::new(c), kind, nv, call: None, outputs: GilCell::new(OutputCache::default()) }
     }
     /// Remembers the constructor call `opspace._core.<function>(robot, *args)` (the robot as
     /// it is now: a later change to it does not change this controller).
@@ -89,13 +98,13 @@ impl PyController {
 #[pymethods]
 impl PyController {
     /// Γ (nv,) at time t and state (q, v) — one control tick.
-    fn torque<'py>(&self, py: Python<'py>, t: f64, q: &Bound<'py, PyAny>, v: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn torque<'py>(&self, py: Python<'py>, t: f64, q: &Bound<'py, PyAny>, v: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         opspace::error::check_finite("t", &[t]).py()?;
         let qa = crate::convert::as_f64_array("q", q)?;
         let va = crate::convert::as_f64_array("v", v)?;
-        // SAFETY (uninitialised output): every `Controller::torque` writes all of `out_tau` when
-        // it succeeds, and on an error the array is dropped, never returned
-        let out = unsafe { PyArray1::<f64>::new(py, self.nv, false) };
+        // an uninitialised (or reused) output: every `Controller::torque` writes all of `out_tau`
+        // when it succeeds, and on an error the array is not returned
+        let out = single_output(py, self, &[self.nv])?;
         {
             let (qs, vs) = unsafe { (qa.as_slice()?, va.as_slice()?) };
             let o = unsafe { out.as_slice_mut()? };

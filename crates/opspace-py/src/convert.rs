@@ -111,7 +111,13 @@ fn check_lossless(name: &str, obj: &Bound<'_, PyAny>, np: &Bound<'_, PyModule>) 
 /// one). A 0-d input stays 0-d (numpy's ascontiguousarray would make it (1,));
 /// lossy input is refused ([`check_lossless`]).
 pub fn as_f64_array<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    // the fast path: an exact ndarray (no subclass such as a masked array) of float64, C order
+    // the fast paths: an exact ndarray (no subclass such as a masked array) of float64, C order;
+    // first by pointer and flag reads only (`plain_f64`), then through numpy's C API
+    if let Some(a) = crate::batch::plain_f64(obj) {
+        if a.is_c_contiguous() {
+            return Ok(a.clone());
+        }
+    }
     if let Ok(a) = obj.cast_exact::<PyArrayDyn<f64>>() {
         if a.is_c_contiguous() {
             return Ok(a.clone());

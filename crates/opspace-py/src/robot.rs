@@ -1,6 +1,6 @@
 //! The `Robot` class: construction, model facts and configurations (kinematics in `kinematics.rs`).
 
-use crate::batch::OutputCache;
+use crate::batch::{GilCell, OutputCache, OutputOwner};
 use crate::convert::{error_of_class, frame_arg, input, matrix_arg, prepare, run, vec_arg, Count, PyResultExt, Seed, UInt};
 use crate::pickle::Recipe;
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
@@ -40,25 +40,6 @@ struct State {
     model: Arc<Model>,
     frame: Option<(Py<PyString>, usize)>,
     outputs: OutputCache,
-}
-
-/// A cell read and written only with the GIL held: every Python call holds it when it
-/// starts and the GIL serialises them, so no lock (and no atomic operation) is needed;
-/// the code that runs without the GIL (batches, IK, the simulator) works on the model
-/// snapshot its call took.
-struct GilCell<T>(std::cell::UnsafeCell<T>);
-
-// SAFETY: the cell is only accessed through `with`, which needs a `Python` token (the GIL
-// held; this crate is built for the GIL-ful ABI, abi3), and `with`'s closures run no Python
-// code, so no other access can happen while one is in progress.
-unsafe impl<T: Send> Sync for GilCell<T> {}
-
-impl<T> GilCell<T> {
-    /// `f` must not run Python code (that could re-enter the cell).
-    fn with<R>(&self, _py: Python<'_>, f: impl FnOnce(&mut T) -> R) -> R {
-        // SAFETY: see the `Sync` impl
-        f(unsafe { &mut *self.0.get() })
-    }
 }
 
 /// A workspace and the model it was made for.
@@ -116,10 +97,6 @@ impl Snap<'_> {
         }
         Ok(id)
     }
-    /// `f` of the robot's cache of single-call outputs (`f` must not run Python code).
-    pub(crate) fn outputs<R>(&self, py: Python<'_>, f: impl FnOnce(&mut OutputCache) -> R) -> R {
-        self.robot.state.with(py, |s| f(&mut s.outputs))
-    }
     /// Runs `f` on a workspace for this model: the robot's own one if no other call
     /// holds it (never waits), else a spare one.
     pub fn with_data<R>(&self, f: impl FnOnce(&mut Data) -> R) -> R {
@@ -136,6 +113,13 @@ impl Snap<'_> {
                 r
             }
         }
+    }
+}
+
+/// The robot's cache of single-call outputs.
+impl OutputOwner for Snap<'_> {
+    fn outputs<R>(&self, py: Python<'_>, f: impl FnOnce(&mut OutputCache) -> R) -> R {
+        self.robot.state.with(py, |s| f(&mut s.outputs))
     }
 }
 
@@ -156,7 +140,7 @@ impl PyRobot {
         PyRobot {
             work: Mutex::new(Workspace::new(&model)),
             spare: Mutex::new(Vec::new()),
-            state: GilCell(std::cell::UnsafeCell::new(State { model, frame: None, outputs: OutputCache::default() })),
+            state: GilCell::new(State { model, frame: None, outputs: OutputCache::default() }),
             recipe: Mutex::new(None),
         }
     }
