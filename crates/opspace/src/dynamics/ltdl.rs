@@ -57,8 +57,11 @@ fn factor_in_place(h: &mut DMatrix<f64>, lambda: &[usize]) -> std::result::Resul
             // indices with λ(j) < j (Model's invariant, checked by the builder) and ends at NONE.
             // (The hot loop of the factorization: bounds checks here cost a third of it.)
             unsafe {
+                let p = h.as_mut_ptr();
+                let (pi, pk) = (p.add(i), p.add(k));
                 while j != NONE {
-                    *h.get_unchecked_mut(i + j * n) -= a * *h.get_unchecked(k + j * n);
+                    let o = j * n;
+                    *pi.add(o) -= a * *pk.add(o);
                     j = *lambda.get_unchecked(j);
                 }
             }
@@ -361,6 +364,10 @@ impl<'a> AFactor<'a> {
         let mut acc = nalgebra::SMatrix::<f64, M, M>::zeros();
         for k in 0..n {
             let yk = V::<M>::from_column_slice(&ys[k * M..k * M + M]);
+            // (the columns of the dofs that do not move the task stay zero in Y)
+            if yk.iter().all(|&v| v == 0.0) {
+                continue;
+            }
             acc.ger(1.0 / l[k + k * n], &yk, &yk, 1.0);
         }
         out.copy_from_slice(acc.as_slice());

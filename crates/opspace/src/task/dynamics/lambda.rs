@@ -14,9 +14,31 @@ use nalgebra::{Dyn, Matrix, Storage};
 /// `out.y` and `out.lambda_inv`.
 pub fn lambda_inverse<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, j: &Matrix<f64, Dyn, Dyn, S>, out: &mut TaskDynamics) -> Result<()> {
     check_task(factor, j, out)?;
-    out.y.copy_from(j);
+    copy_jacobian(j, out.y.as_mut_slice());
     factor.j_ainv_jt(out.y.as_mut_slice(), out.m, out.lambda_inv.as_mut_slice());
     Ok(())
+}
+
+/// `out` (column-major, the shape of `j`) ← `j`: one slice copy when `j` is stored
+/// contiguously (a `DMatrix`, a full view), element by element otherwise.
+#[inline]
+fn copy_jacobian<S: Storage<f64, Dyn, Dyn>>(j: &Matrix<f64, Dyn, Dyn, S>, out: &mut [f64]) {
+    let (m, n) = j.shape();
+    assert_eq!(out.len(), m * n);
+    if m * n == 0 {
+        return;
+    }
+    if j.strides() == (1, m) {
+        // SAFETY: unit row stride and a column stride of m rows: the m n entries are one
+        // contiguous run in column-major order, which is what `as_slice_unchecked` needs.
+        out.copy_from_slice(unsafe { j.data.as_slice_unchecked() });
+    } else {
+        for (c, col) in out.chunks_exact_mut(m).enumerate() {
+            for (r, x) in col.iter_mut().enumerate() {
+                *x = j[(r, c)];
+            }
+        }
+    }
 }
 
 /// Remembers the diagonal of J A⁻¹ Jᵀ of the unprojected task `j` as the scale of the next
