@@ -145,8 +145,17 @@ impl OriginInertia {
 pub(crate) fn world_inertia(i: &Inertia, x: &Transform) -> OriginInertia {
     let r = &x.rot;
     let c = r * i.com + x.trans;
-    let t = r * i.inertia_com;
-    let e = |a: usize, b: usize| t[(a, 0)] * r[(b, 0)] + t[(a, 1)] * r[(b, 1)] + t[(a, 2)] * r[(b, 2)];
+    // R I_c Rᵀ = zz 1 + R M Rᵀ with M = I_c − zz 1 (M_zz = 0) = L + Lᵀ, L lower triangular
+    // with a zero last column; so R M Rᵀ = P + Pᵀ, P = (R L) [r_0 r_1]ᵀ, R L a 3 × 2 product
+    // (64 flops for the six entries instead of 75).
+    let ic = &i.inertia_com;
+    let zz = ic[(2, 2)];
+    let (l00, l11, l10, l20, l21) = (0.5 * (ic[(0, 0)] - zz), 0.5 * (ic[(1, 1)] - zz), ic[(1, 0)], ic[(2, 0)], ic[(2, 1)]);
+    let q0 = |a: usize| r[(a, 0)] * l00 + r[(a, 1)] * l10 + r[(a, 2)] * l20;
+    let q1 = |a: usize| r[(a, 1)] * l11 + r[(a, 2)] * l21;
+    let q = [(q0(0), q1(0)), (q0(1), q1(1)), (q0(2), q1(2))];
+    let p = |a: usize, b: usize| q[a].0 * r[(b, 0)] + q[a].1 * r[(b, 1)];
+    let e = |a: usize, b: usize| if a == b { 2.0 * p(a, a) + zz } else { p(a, b) + p(b, a) };
     let m = i.mass;
     let mc = c * m;
     let (px, py, pz) = (mc.x * c.x, mc.y * c.y, mc.z * c.z);
