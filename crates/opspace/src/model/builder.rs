@@ -147,6 +147,7 @@ impl ModelBuilder {
             body_names: Vec::new(),
             frames: Vec::new(),
             frame_index: HashMap::new(),
+            quaternion_joints: Vec::new(),
             gravity: self.gravity,
             lower: Vec::new(),
             upper: Vec::new(),

@@ -15,7 +15,10 @@ impl Model {
     #[inline]
     pub fn check_q(&self, q: &[f64]) -> Result<()> {
         check_vector("q", q, self.nq)?;
-        for j in &self.joints {
+        // only the joints that have a quaternion (listed at build, in body order): a model
+        // without one pays nothing here
+        for &b in &self.quaternion_joints {
+            let j = &self.joints[b];
             if let Some(i) = j.quat_index() {
                 let n = (q[i] * q[i] + q[i + 1] * q[i + 1] + q[i + 2] * q[i + 2] + q[i + 3] * q[i + 3]).sqrt();
                 if !((n - 1.0).abs() <= QUATERNION_TOLERANCE) {

@@ -19,13 +19,17 @@
 //! ([`AxisKind`]); every function here is `#[inline(always)]` or `#[inline]` so that the
 //! algorithms' loops stay monomorphic.
 
-pub use super::axis::{AxisKind, PlacementRotation};
+pub use super::axis::{AxisKind, Column, PlacementRotation};
 pub(crate) use super::axis::{classify_axis, classify_rotation};
+use super::axis::{mix, step, Step};
 use super::axis::{rotate_about, world_axis};
 use super::{JointSpec, Model};
 use crate::error::{Error, Result};
 use crate::rng::Rng;
 use crate::spatial::{log_so3, quat_exp, quat_mul, quat_to_rot, Force, Motion, Transform, Vec3};
+
+/// The columns of the identity permutation.
+const IDENTITY_COLS: [Column; 3] = [Column::C0, Column::C1, Column::C2];
 
 /// The kind of a joint (one closed enum).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -216,6 +220,9 @@ pub struct Joint {
     pub placement: Transform,
     /// Classification of `placement.rot` (set with it, as `axis_kind` with `kind`).
     pub placement_rotation: PlacementRotation,
+    /// How `transform_after` composes the joint (from `kind`, `axis_kind` and
+    /// `placement_rotation`: [`Joint::new`], [`Joint::set_placement`]).
+    pub(crate) step: Step,
     /// First index of this joint's coordinates in q and in v.
     pub idx_q: usize,
     pub idx_v: usize,
@@ -224,6 +231,21 @@ pub struct Joint {
 }
 
 impl Joint {
+    /// A joint of kind `kind` (unit axis) placed by `placement` in its parent, whose
+    /// coordinates start at `idx_q` in q and `idx_v` in v; the classifications of its axis
+    /// and placement are made here, once.
+    pub(crate) fn new(name: &str, kind: JointKind, placement: Transform, idx_q: usize, idx_v: usize) -> Joint {
+        let (axis_kind, placement_rotation) = (kind.axis_kind(), classify_rotation(&placement.rot));
+        let step = step(&kind, axis_kind, placement_rotation);
+        Joint { name: name.to_string(), kind, axis_kind, placement, placement_rotation, step, idx_q, idx_v, nq: kind.nq(), nv: kind.nv() }
+    }
+
+    /// Replaces the placement, with its classifications.
+    #[cfg(test)]
+    pub(crate) fn set_placement(&mut self, placement: Transform) {
+        *self = Joint::new(&self.name, self.kind, placement, self.idx_q, self.idx_v);
+    }
+
     /// The joint axis (unit) for revolute, continuous and prismatic joints, zero otherwise.
     #[inline]
     pub fn axis(&self) -> Vec3 {
@@ -232,23 +254,34 @@ impl Joint {
 
     /// `(X_tree · X_J(q), oM_λ · X_tree · X_J(q))`: the body's pose in its parent and in the
     /// world, given the parent's world pose. The world rotation is composed as
-    /// `(o_R_λ · R_tree) · R_J`: `R_tree` applied by its class ([`PlacementRotation`]: free
-    /// for the identity, as on every Talos joint, two column rotations about a coordinate
-    /// axis, as on Panda's) and a revolute `R_J` as two column rotations, instead of
-    /// `o_R_λ · (R_tree · R_J)` (two general 3 × 3 products); same result to round-off.
+    /// `(o_R_λ · R_tree) · R_J`: a revolute joint about a coordinate axis whose `R_tree` is
+    /// the identity (every Talos joint) or a signed permutation (every Panda joint: URDF
+    /// origins in multiples of 90°) reads two columns of `o_R_λ` (with their signs) and
+    /// mixes them by (sin q, cos q) ([`Step::Revolute`]: 12 products, one product-and-sum
+    /// deep after the parent), instead of `o_R_λ · (R_tree · R_J)` (two general 3 × 3
+    /// products); other placements are applied by their class ([`PlacementRotation`]).
+    /// Same result to round-off.
     #[inline(always)]
     pub fn transform_after(&self, parent: &Transform, q: &[f64]) -> (Transform, Transform) {
         let p = &self.placement;
+        match self.step {
+            Step::Revolute { axis: AxisKind::X, cols, sign } => return self.revolute_step::<1, 2, 0>(parent, q, cols, sign),
+            Step::Revolute { axis: AxisKind::Y, cols, sign } => return self.revolute_step::<2, 0, 1>(parent, q, cols, sign),
+            Step::Revolute { cols, sign, .. } => return self.revolute_step::<0, 1, 2>(parent, q, cols, sign),
+            Step::RevoluteUnplaced { axis: AxisKind::X } => return self.revolute_step::<1, 2, 0>(parent, q, IDENTITY_COLS, [1.0; 3]),
+            Step::RevoluteUnplaced { axis: AxisKind::Y } => return self.revolute_step::<2, 0, 1>(parent, q, IDENTITY_COLS, [1.0; 3]),
+            Step::RevoluteUnplaced { .. } => return self.revolute_step::<0, 1, 2>(parent, q, IDENTITY_COLS, [1.0; 3]),
+            Step::Other => {}
+        }
         match self.kind {
             JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
                 let (s, c) = q[self.idx_q].sin_cos();
                 let li = Transform { rot: rotate_about(&p.rot, self.axis_kind, &axis, s, c), trans: p.trans };
                 let placed = self.placement_rotation.after(&parent.rot, &p.rot);
-                let o = Transform { rot: rotate_about(&placed, self.axis_kind, &axis, s, c), trans: parent.rot * p.trans + parent.trans };
-                (li, o)
+                (li, Transform { rot: rotate_about(&placed, self.axis_kind, &axis, s, c), trans: parent.rot * p.trans + parent.trans })
             }
-            JointKind::Prismatic { .. } => {
-                let li = self.transform(q);
+            JointKind::Prismatic { axis } => {
+                let li = Transform { rot: p.rot, trans: p.trans + p.rot * (axis * q[self.idx_q]) };
                 (li, Transform { rot: self.placement_rotation.after(&parent.rot, &p.rot), trans: parent.rot * li.trans + parent.trans })
             }
             _ => {
@@ -256,6 +289,19 @@ impl Joint {
                 (li, parent.compose(&li))
             }
         }
+    }
+
+    /// [`Joint::transform_after`] of a [`Step::Revolute`] joint about e_K, (A, B, K) =
+    /// (K + 1, K + 2, K) mod 3.
+    #[inline(always)]
+    fn revolute_step<const A: usize, const B: usize, const K: usize>(&self, parent: &Transform, q: &[f64], cols: [Column; 3], sign: [f64; 3]) -> (Transform, Transform) {
+        let p = &self.placement;
+        let (s, c) = q[self.idx_q].sin_cos();
+        let pm = &p.rot.data.0;
+        let li = Transform { rot: mix::<A, B, K>(&pm[A], &pm[B], &pm[K], [1.0; 3], s, c), trans: p.trans };
+        let m = &parent.rot.data.0;
+        let rot = mix::<A, B, K>(&m[cols[A] as usize], &m[cols[B] as usize], &m[cols[K] as usize], [sign[A], sign[B], sign[K]], s, c);
+        (li, Transform { rot, trans: parent.rot * p.trans + parent.trans })
     }
 
     /// `X_tree · X_J(q)`: the pose of the joint's body in its parent body.
@@ -532,7 +578,10 @@ impl Model {
     /// (quaternion). Returns the body index.
     pub(crate) fn push_joint(&mut self, name: &str, kind: JointKind, parent: Option<usize>, placement: Transform, link_name: &str, spec: Option<&JointSpec>) -> usize {
         let (nq, nv) = (kind.nq(), kind.nv());
-        self.joints.push(Joint { name: name.to_string(), kind, axis_kind: kind.axis_kind(), placement, placement_rotation: classify_rotation(&placement.rot), idx_q: self.nq, idx_v: self.nv, nq, nv });
+        self.joints.push(Joint::new(name, kind, placement, self.nq, self.nv));
+        if self.joints[self.joints.len() - 1].quat_index().is_some() {
+            self.quaternion_joints.push(self.joints.len() - 1);
+        }
         self.parent.push(parent);
         self.inertias.push(crate::spatial::Inertia::zero());
         self.body_names.push(link_name.to_string());

@@ -6,6 +6,8 @@ fn joints() -> Vec<Joint> {
     let general = Vec3::new(0.3, -0.5, 0.8).normalize();
     let kinds = [
         JointKind::Revolute { axis: Vec3::z() },
+        JointKind::Revolute { axis: Vec3::y() },
+        JointKind::Revolute { axis: -Vec3::z() },
         JointKind::Revolute { axis: general },
         JointKind::Continuous { axis: Vec3::x() },
         JointKind::Prismatic { axis: Vec3::y() },
@@ -16,7 +18,7 @@ fn joints() -> Vec<Joint> {
     let placement = Transform::new(axis_angle(&Vec3::new(1.0, 2.0, -1.0).normalize(), 0.7), Vec3::new(0.1, -0.2, 0.3));
     kinds
         .iter()
-        .map(|&kind| Joint { name: kind.name().into(), kind, axis_kind: kind.axis_kind(), placement, placement_rotation: classify_rotation(&placement.rot), idx_q: 0, idx_v: 0, nq: kind.nq(), nv: kind.nv() })
+        .map(|&kind| Joint::new(kind.name(), kind, placement, 0, 0))
         .collect()
 }
 
@@ -83,21 +85,55 @@ fn configuration_operations_agree() {
 }
 
 /// The placement classes: URDF origins with one nonzero roll, pitch or yaw are rotations
-/// about X, Y, Z (exactly), anything else (two angles, an entry off by one ulp) is general.
+/// about X, Y, Z (exactly), multiples of 90° signed permutations (their cosines of 6e-17
+/// are zeros to round-off), anything else (two angles, an entry off by one ulp, an angle
+/// 2e-15 from 90°) is general.
 #[test]
 fn placement_rotations_are_classified_exactly() {
     use crate::spatial::rpy;
+    use std::f64::consts::{FRAC_PI_2, PI};
     use PlacementRotation::*;
+    let about = |r: &Mat3| match classify_rotation(r) {
+        About { axis, .. } => Some(axis),
+        _ => None,
+    };
     assert_eq!(classify_rotation(&Mat3::identity()), Identity);
-    for a in [-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2, 0.3, -2.9] {
-        assert_eq!(classify_rotation(&rpy(a, 0.0, 0.0)), About(AxisKind::X), "roll {a}");
-        assert_eq!(classify_rotation(&rpy(0.0, a, 0.0)), About(AxisKind::Y), "pitch {a}");
-        assert_eq!(classify_rotation(&rpy(0.0, 0.0, a)), About(AxisKind::Z), "yaw {a}");
+    for a in [0.3, -2.9, 2.0e-15, FRAC_PI_2 + 2.0e-15, FRAC_PI_2 - 3.0e-15, PI - 2.0e-15] {
+        assert_eq!(about(&rpy(a, 0.0, 0.0)), Some(AxisKind::X), "roll {a}");
+        assert_eq!(about(&rpy(0.0, a, 0.0)), Some(AxisKind::Y), "pitch {a}");
+        assert_eq!(about(&rpy(0.0, 0.0, a)), Some(AxisKind::Z), "yaw {a}");
         assert_eq!(classify_rotation(&rpy(a, 0.2, 0.0)), General, "roll {a} and pitch");
         let mut r = rpy(a, 0.0, 0.0);
         r[(1, 1)] = r[(1, 1)].next_up();
         assert_eq!(classify_rotation(&r), General, "roll {a}, one entry perturbed");
     }
+    // every multiple of 90° in roll, pitch and yaw: a signed permutation whose column copy
+    // is the product to round-off; a ±1 entry one ulp off, or a zero of 8 · 2⁻⁵², is not one
+    let quarter = [-PI, -FRAC_PI_2, 0.0, FRAC_PI_2, PI, 3.0 * FRAC_PI_2];
+    let mut rng = Rng::new(8);
+    for &r0 in &quarter {
+        for &p0 in &quarter {
+            for &y0 in &quarter {
+                let rot = rpy(r0, p0, y0);
+                let class = classify_rotation(&rot);
+                assert!(matches!(class, Permutation { .. } | Identity), "rpy({r0}, {p0}, {y0}): {class:?}");
+                let x = axis_angle(&Vec3::new(rng.normal(), rng.normal(), rng.normal()).normalize(), 2.0);
+                assert!((class.after(&x, &rot) - x * rot).amax() <= 8.0 * f64::EPSILON, "rpy({r0}, {p0}, {y0})");
+                if let Permutation { cols, .. } = class {
+                    for k in 0..3 {
+                        let m = cols[k] as usize;
+                        let mut off = rot;
+                        off[(m, k)] = if rot[(m, k)] > 0.0 { rot[(m, k)].next_down() } else { rot[(m, k)].next_up() };
+                        assert_eq!(classify_rotation(&off), General, "rpy({r0}, {p0}, {y0}), entry ({m}, {k}) off by one ulp");
+                        let mut off = rot;
+                        off[((m + 1) % 3, k)] = -8.0 * f64::EPSILON;
+                        assert_eq!(classify_rotation(&off), General, "rpy({r0}, {p0}, {y0}), a zero of -1.8e-15");
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(classify_rotation(&rpy(FRAC_PI_2, 0.0, 0.0)), Permutation { cols: [Column::C0, Column::C2, Column::C1], sign: [1.0, 1.0, -1.0] });
 }
 
 /// `transform_after` (the forward-kinematics step, with the placement applied by its
@@ -106,11 +142,21 @@ fn placement_rotations_are_classified_exactly() {
 fn transform_after_composes_the_joint_transform() {
     use crate::spatial::rpy;
     let mut rng = Rng::new(7);
-    let rots = [Mat3::identity(), rpy(1.1, 0.0, 0.0), rpy(0.0, -0.4, 0.0), rpy(0.0, 0.0, 2.5), rpy(0.3, -0.7, 1.9)];
+    use std::f64::consts::FRAC_PI_2;
+    let rots = [
+        Mat3::identity(),
+        rpy(1.1, 0.0, 0.0),
+        rpy(0.0, -0.4, 0.0),
+        rpy(0.0, 0.0, 2.5),
+        rpy(0.3, -0.7, 1.9),
+        rpy(FRAC_PI_2, 0.0, 0.0),
+        rpy(-FRAC_PI_2, FRAC_PI_2, 2.0 * FRAC_PI_2),
+        rpy(0.0, -FRAC_PI_2, 3.0 * FRAC_PI_2),
+        rpy(FRAC_PI_2 + 3e-15, 0.0, 0.0),
+    ];
     for mut j in joints() {
         for rot in rots {
-            j.placement.rot = rot;
-            j.placement_rotation = classify_rotation(&rot);
+            j.set_placement(Transform { rot, trans: j.placement.trans });
             let parent = Transform::new(axis_angle(&Vec3::new(rng.normal(), rng.normal(), rng.normal()).normalize(), 0.9), Vec3::new(0.2, -0.3, 0.5));
             let mut q = vec![0.0; j.nq];
             j.random(&mut rng, &vec![-2.0; j.nq], &vec![2.0; j.nq], &mut q);

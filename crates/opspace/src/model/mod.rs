@@ -16,7 +16,7 @@ mod joint;
 
 pub use builder::{FrameSpec, JointSpec, LinkSpec, ModelBuilder};
 pub use config::QUATERNION_TOLERANCE;
-pub use joint::{AxisKind, Joint, JointKind, PlacementRotation};
+pub use joint::{AxisKind, Column, Joint, JointKind, PlacementRotation};
 
 use crate::error::{Error, Result};
 use crate::spatial::{Inertia, Mat3, Transform, Vec3};
@@ -88,6 +88,9 @@ pub struct Model {
     /// Every frame: links, joints, user frames.
     pub frames: Vec<Frame>,
     pub(crate) frame_index: HashMap<String, usize>,
+    /// The bodies whose joint has a quaternion in q (floating and ball joints), in body
+    /// order: the joints that [`Model::check_q`] checks for a unit norm.
+    pub(crate) quaternion_joints: Vec<usize>,
     /// Gravity in the world frame.
     pub gravity: Vec3,
     /// Position limits (nq); ±∞ where unbounded. A floating base gets ±∞ (position) and ±1 (quaternion).
