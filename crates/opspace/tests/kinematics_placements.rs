@@ -1,6 +1,7 @@
 //! Forward kinematics on every class of joint placement that the composition treats apart
 //! (the identity, the 24 rotations that are signed permutations, as URDF origins in
-//! multiples of 90° give them, rotations about one coordinate axis, general rotations) and
+//! multiples of 90° give them, rotations about one coordinate axis, general rotations;
+//! translations zero, along one coordinate axis or general) and
 //! on near-permutations (angles 1e-9 and 3e-15 from a multiple of 90°, which must take the
 //! general path), with every joint axis (±X, ±Y, ±Z, general) and every joint kind: each
 //! body's pose in its parent and in the world equal, to round-off, to the textbook
@@ -37,7 +38,12 @@ fn placement(rng: &mut Rng, class: usize) -> Transform {
         }
         _ => rpy(rng.range(-3.0, 3.0), rng.range(-1.5, 1.5), rng.range(-3.0, 3.0)),
     };
-    let t = if rng.below(4) == 0 { Vec3::zeros() } else { Vec3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), rng.range(-0.5, 0.5)) };
+    // translations: zero, along one coordinate axis (Panda's), general
+    let t = match rng.below(3) {
+        0 => Vec3::zeros(),
+        1 => Vec3::ith(rng.below(3), rng.range(-0.5, 0.5)),
+        _ => Vec3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), rng.range(-0.5, 0.5)),
+    };
     Transform::new(rot, t)
 }
 

@@ -56,11 +56,13 @@ fn for_each_support_column(model: &Model, data: &KinematicsData, body: Option<us
     }
 }
 
-#[inline]
+/// Column `c` of a 6-row `out` = `[lin; ang]` (one bounds check for the column, none per entry).
+#[inline(always)]
 fn write_col<S: StorageMut<f64, Dyn, Dyn>>(out: &mut Matrix<f64, Dyn, Dyn, S>, c: usize, lin: &Vec3, ang: &Vec3) {
+    let mut col = out.fixed_view_mut::<6, 1>(0, c);
     for r in 0..3 {
-        out[(r, c)] = lin[r];
-        out[(r + 3, c)] = ang[r];
+        col[r] = lin[r];
+        col[r + 3] = ang[r];
     }
 }
 

@@ -159,6 +159,41 @@ pub(crate) enum Step {
     Other,
 }
 
+/// The placement's translation `t` by its zeros, for `R t` in the forward-kinematics step:
+/// zero (no product), along one coordinate axis (`R t` = column k of R times t_k: 3
+/// products instead of 9; the same numbers, the other products being exact zeros), or general.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Offset {
+    Zero,
+    Along(Column, f64),
+    General,
+}
+
+/// The [`Offset`] class of `t`.
+pub(crate) fn classify_offset(t: &Vec3) -> Offset {
+    let mut nonzero = (0..3).filter(|&k| t[k] != 0.0);
+    match (nonzero.next(), nonzero.next()) {
+        (None, _) => Offset::Zero,
+        (Some(k), None) => Offset::Along([Column::C0, Column::C1, Column::C2][k], t[k]),
+        _ => Offset::General,
+    }
+}
+
+impl Offset {
+    /// `r t + o`, where `self` classifies `t`.
+    #[inline(always)]
+    pub(crate) fn apply(self, r: &Mat3, t: &Vec3, o: &Vec3) -> Vec3 {
+        match self {
+            Offset::Zero => *o,
+            Offset::Along(k, tk) => {
+                let c = &r.data.0[k as usize];
+                Vec3::new(o[0] + c[0] * tk, o[1] + c[1] * tk, o[2] + c[2] * tk)
+            }
+            Offset::General => r * t + o,
+        }
+    }
+}
+
 /// The [`Step`] of a joint of kind `kind` (axis class `axis`) with placement class `placement`.
 pub(crate) fn step(kind: &JointKind, axis: AxisKind, placement: PlacementRotation) -> Step {
     let revolute = matches!(kind, JointKind::Revolute { .. } | JointKind::Continuous { .. }) && axis != AxisKind::General;

@@ -21,7 +21,7 @@
 
 pub use super::axis::{AxisKind, Column, PlacementRotation};
 pub(crate) use super::axis::{classify_axis, classify_rotation};
-use super::axis::{mix, step, Step};
+use super::axis::{classify_offset, mix, step, Offset, Step};
 use super::axis::{rotate_about, world_axis};
 use super::{JointSpec, Model};
 use crate::error::{Error, Result};
@@ -223,6 +223,8 @@ pub struct Joint {
     /// How `transform_after` composes the joint (from `kind`, `axis_kind` and
     /// `placement_rotation`: [`Joint::new`], [`Joint::set_placement`]).
     pub(crate) step: Step,
+    /// The class of `placement.trans` (set with it).
+    pub(crate) offset: Offset,
     /// First index of this joint's coordinates in q and in v.
     pub idx_q: usize,
     pub idx_v: usize,
@@ -237,7 +239,8 @@ impl Joint {
     pub(crate) fn new(name: &str, kind: JointKind, placement: Transform, idx_q: usize, idx_v: usize) -> Joint {
         let (axis_kind, placement_rotation) = (kind.axis_kind(), classify_rotation(&placement.rot));
         let step = step(&kind, axis_kind, placement_rotation);
-        Joint { name: name.to_string(), kind, axis_kind, placement, placement_rotation, step, idx_q, idx_v, nq: kind.nq(), nv: kind.nv() }
+        let offset = classify_offset(&placement.trans);
+        Joint { name: name.to_string(), kind, axis_kind, placement, placement_rotation, step, offset, idx_q, idx_v, nq: kind.nq(), nv: kind.nv() }
     }
 
     /// Replaces the placement, with its classifications.
@@ -301,7 +304,7 @@ impl Joint {
         let li = Transform { rot: mix::<A, B, K>(&pm[A], &pm[B], &pm[K], [1.0; 3], s, c), trans: p.trans };
         let m = &parent.rot.data.0;
         let rot = mix::<A, B, K>(&m[cols[A] as usize], &m[cols[B] as usize], &m[cols[K] as usize], [sign[A], sign[B], sign[K]], s, c);
-        (li, Transform { rot, trans: parent.rot * p.trans + parent.trans })
+        (li, Transform { rot, trans: self.offset.apply(&parent.rot, &p.trans, &parent.trans) })
     }
 
     /// `X_tree · X_J(q)`: the pose of the joint's body in its parent body.
