@@ -82,13 +82,33 @@ pub fn frame_jacobian<S: StorageMut<f64, Dyn, Dyn>>(
     let data = data.as_ref();
     check_out(model, out)?;
     let (x, p) = frame_and_point(model, data, frame, point)?;
-    let rt: Mat3 = x.rot.transpose();
+    // one loop per choice of axes, so that each column's write is inlined into it
+    match expressed {
+        Expressed::World => point_columns(model, data, frame, &p, out, |lin, ang| (lin, ang)),
+        Expressed::Local => {
+            let rt: Mat3 = x.rot.transpose();
+            point_columns(model, data, frame, &p, out, |lin, ang| (rt * lin, rt * ang))
+        }
+    }
+    Ok(())
+}
+
+/// The columns of [`frame_jacobian`] (world axes, then `axes(lin, ang)`), every column
+/// written once: the support's columns, the others zeroed in the gaps between them (dofs
+/// are numbered in body order, so the columns of the bodies between a support body and
+/// its child on the path are exactly those of bodies that do not support the frame).
+/// Cheaper than `out.fill(0.0)` (nalgebra's element iterator over a generic, possibly
+/// strided view) followed by the writes.
+#[inline(always)]
+fn point_columns<S: StorageMut<f64, Dyn, Dyn>>(
+    model: &Model,
+    data: &KinematicsData,
+    frame: usize,
+    p: &Vec3,
+    out: &mut Matrix<f64, Dyn, Dyn, S>,
+    axes: impl Fn(Vec3, Vec3) -> (Vec3, Vec3),
+) {
     let zero = Vec3::zeros();
-    // Every column is written once: the support's columns below, the others zeroed in the
-    // gaps between them (dofs are numbered in body order, so the columns of the bodies
-    // between a support body and its child on the path are exactly those of bodies that do
-    // not support the frame). Cheaper than `out.fill(0.0)` (nalgebra's element iterator
-    // over a generic, possibly strided view) followed by the writes.
     let mut hi = model.nv; // columns hi.. are written
     let mut b = model.frames[frame].body;
     while let Some(i) = b {
@@ -98,16 +118,15 @@ pub fn frame_jacobian<S: StorageMut<f64, Dyn, Dyn>>(
             write_col(out, c, &zero, &zero);
         }
         hi = j.idx_v;
-        j.for_each_point_column(xi, &p, |c, lin, ang| match expressed {
-            Expressed::World => write_col(out, c, &lin, &ang),
-            Expressed::Local => write_col(out, c, &(rt * lin), &(rt * ang)),
+        j.for_each_point_column(xi, p, |c, lin, ang| {
+            let (l, a) = axes(lin, ang);
+            write_col(out, c, &l, &a)
         });
         b = model.parent[i];
     }
     for c in 0..hi {
         write_col(out, c, &zero, &zero);
     }
-    Ok(())
 }
 
 /// Velocity `J q̇ = [v_p; ω]` of the point; needs [`super::forward_kinematics_with_velocity`].
