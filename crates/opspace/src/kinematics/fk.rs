@@ -3,8 +3,8 @@
 
 use super::KinematicsData;
 use crate::error::Result;
-use crate::model::Model;
-use crate::spatial::{Motion, Transform};
+use crate::model::{Joint, Model};
+use crate::spatial::{Motion, Transform, Vec3};
 
 /// One body of the forward pass: `liMi = X_tree · X_J(q_i)` and the pose in B (world
 /// axes, origin at body 0's origin), `bMi = bM_λ(i) · liMi` (the parent's entry must be
@@ -15,18 +15,24 @@ use crate::spatial::{Motion, Transform};
 /// [`forward_kinematics_support`], CRBA and ABA.
 #[inline(always)]
 pub(crate) fn body_pose(model: &Model, i: usize, q: &[f64], kin: &mut KinematicsData) -> Transform {
-    let (li, b) = match model.parent[i] {
-        Some(p) => model.joints[i].transform_after(&kin.b_m_i[p], q),
+    pose_into(&model.joints[i], model.parent[i], i, q, &mut kin.li_m_i, &mut kin.b_m_i, &mut kin.base)
+}
+
+/// [`body_pose`] of body `i` (joint `j`, parent `parent`) into the slices of poses.
+#[inline(always)]
+fn pose_into(j: &Joint, parent: Option<usize>, i: usize, q: &[f64], li_m_i: &mut [Transform], b_m_i: &mut [Transform], base: &mut Vec3) -> Transform {
+    let (li, b) = match parent {
+        Some(p) => j.transform_after(&b_m_i[p], q),
         None => {
-            let li = model.joints[i].transform(q);
+            let li = j.transform(q);
             if i == 0 {
-                kin.base = li.trans;
+                *base = li.trans;
             }
-            (li, Transform { rot: li.rot, trans: li.trans - kin.base })
+            (li, Transform { rot: li.rot, trans: li.trans - *base })
         }
     };
-    kin.li_m_i[i] = li;
-    kin.b_m_i[i] = b;
+    li_m_i[i] = li;
+    b_m_i[i] = b;
     b
 }
 
@@ -48,9 +54,12 @@ pub(crate) fn body_velocity(model: &Model, i: usize, vj: Motion, ov: &mut [Motio
 /// Reads `q` (nq, finite). Writes `data.li_m_i`, `data.b_m_i` and `data.base`.
 pub fn forward_kinematics(model: &Model, data: &mut impl AsMut<KinematicsData>, q: &[f64]) -> Result<()> {
     model.check_q(q)?;
-    let data = data.as_mut();
-    for i in 0..model.nbodies() {
-        body_pose(model, i, q, data);
+    let kin = data.as_mut();
+    let nb = model.nbodies();
+    // every slice cut to nb once, so that the loop indexes them without bounds checks
+    let (joints, parents, li_m_i, b_m_i) = (&model.joints[..nb], &model.parent[..nb], &mut kin.li_m_i[..nb], &mut kin.b_m_i[..nb]);
+    for i in 0..nb {
+        pose_into(&joints[i], parents[i], i, q, li_m_i, b_m_i, &mut kin.base);
     }
     Ok(())
 }
