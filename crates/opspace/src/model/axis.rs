@@ -134,7 +134,7 @@ fn signed_permutation(r: &Mat3) -> Option<([Column; 3], [f64; 3])> {
     for k in 0..3 {
         let col = r.column(k);
         let m = (0..3).find(|&m| col[m].abs() == 1.0)?;
-        if (0..3).any(|n| n != m && !(col[n].abs() <= PERMUTATION_ZERO)) {
+        if !(0..3).all(|n| n == m || col[n].abs() <= PERMUTATION_ZERO) {
             return None;
         }
         cols[k] = [Column::C0, Column::C1, Column::C2][m];
