@@ -54,14 +54,18 @@ pub(crate) fn body_velocity(model: &Model, i: usize, vj: Motion, ov: &mut [Motio
 /// Reads `q` (nq, finite). Writes `data.li_m_i`, `data.b_m_i` and `data.base`.
 pub fn forward_kinematics(model: &Model, data: &mut impl AsMut<KinematicsData>, q: &[f64]) -> Result<()> {
     model.check_q(q)?;
-    let kin = data.as_mut();
-    let nb = model.nbodies();
-    // every slice cut to nb once, so that the loop indexes them without bounds checks
-    let (joints, parents, li_m_i, b_m_i) = (&model.joints[..nb], &model.parent[..nb], &mut kin.li_m_i[..nb], &mut kin.b_m_i[..nb]);
-    for i in 0..nb {
+    poses_below(model, model.nbodies(), q, data.as_mut());
+    Ok(())
+}
+
+/// [`body_pose`] of bodies `0..n` in order, the slices cut to n once, so that the loop
+/// indexes them without bounds checks.
+#[inline(always)]
+fn poses_below(model: &Model, n: usize, q: &[f64], kin: &mut KinematicsData) {
+    let (joints, parents, li_m_i, b_m_i) = (&model.joints[..n], &model.parent[..n], &mut kin.li_m_i[..n], &mut kin.b_m_i[..n]);
+    for i in 0..n {
         pose_into(&joints[i], parents[i], i, q, li_m_i, b_m_i, &mut kin.base);
     }
-    Ok(())
 }
 
 /// Forward kinematics of the bodies that support `frame` only: its body and that body's
@@ -91,6 +95,12 @@ pub fn forward_kinematics_support(model: &Model, data: &mut impl AsMut<Kinematic
         b = model.parent[i];
     }
     let data = data.as_mut();
+    if n > 0 && path[0] == n - 1 {
+        // the path's n indices decrease from n − 1: it is bodies 0..n (a serial arm from
+        // the root), the plain loop
+        poses_below(model, n, q, data);
+        return Ok(());
+    }
     if (n == 0 || path[n - 1] != 0) && model.nbodies() > 0 {
         body_pose(model, 0, q, data); // B's origin: body 0 is in another tree (or none)
     }
