@@ -81,8 +81,17 @@ pub fn check_vector(what: &str, x: &[f64], n: usize) -> Result<()> {
 /// Checks that every entry of `x` is finite.
 #[inline]
 pub fn check_finite(what: &str, x: &[f64]) -> Result<()> {
-    // A sum is NaN iff some entry is NaN or infinite (or opposite infinities): one fast pass.
-    let s: f64 = x.iter().map(|v| v * 0.0).sum();
+    // v · 0 is ±0 for a finite v and NaN otherwise, so a sum of them is NaN iff some entry is
+    // NaN or infinite: one fast pass, in four independent sums (one sequential chain of adds
+    // was 4 cycles per entry of latency; four chains vectorise and overlap)
+    let mut acc = [0.0f64; 4];
+    let mut chunks = x.chunks_exact(4);
+    for c in &mut chunks {
+        for k in 0..4 {
+            acc[k] += c[k] * 0.0;
+        }
+    }
+    let s = chunks.remainder().iter().fold((acc[0] + acc[1]) + (acc[2] + acc[3]), |s, v| s + v * 0.0);
     if s == 0.0 {
         return Ok(());
     }
@@ -149,4 +158,34 @@ fn edit_distance(a: &str, b: &str) -> usize {
         }
     }
     row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn check_finite_finds_the_first_non_finite_entry_at_every_position() {
+        for n in 0..14 {
+            let mut x: Vec<f64> = (0..n).map(|k| if k % 3 == 0 { -1e308 } else { 1e308 / 14.0 * (k as f64) }).collect();
+            x.iter_mut().step_by(5).for_each(|v| *v = -0.0);
+            assert!(check_finite("x", &x).is_ok(), "n = {n}: finite (huge, ±0) entries pass");
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                for i in 0..n {
+                    let mut y = x.clone();
+                    y[i] = bad;
+                    if i + 2 < n {
+                        y[i + 2] = f64::NAN; // a later one is not the one reported
+                    }
+                    match check_finite("x", &y) {
+                        Err(Error::NonFinite { index, value, .. }) => {
+                            assert_eq!(index, i, "n = {n}, {bad} at {i}");
+                            assert!(value.is_nan() == bad.is_nan() && (bad.is_nan() || value == bad));
+                        }
+                        other => panic!("n = {n}, {bad} at {i}: {other:?}"),
+                    }
+                }
+            }
+        }
+    }
 }
