@@ -2,9 +2,10 @@
 //! (GIL released) or a Python callable `f(t, q, v) -> tau`; returns a `SimLog`
 //! (numpy arrays, `to_csv`). No algorithm lives here.
 
-use crate::control::{float_field, required, robot_model, PyController};
+use crate::control::{float_field, required, PyController};
 use crate::defaults;
 use crate::convert::*;
+use crate::batch::SIGNAL_POLL;
 use crate::robot::PyRobot;
 use numpy::{PyArray1, PyArrayMethods};
 use opspace::control::Controller;
@@ -42,6 +43,9 @@ impl Controller for Callback {
 }
 
 // ---------------------------------------------------------------- simulation
+
+/// Steps between two reads of the clock for the signal check of a run (a read is ~25 ns).
+const STEPS_PER_CLOCK_READ: u32 = 8;
 
 /// A simulation log: one row per step (t, q, v, tau, task x and x_d, contact forces).
 #[pyclass(name = "SimLog", module = "opspace._core", frozen)]
@@ -127,7 +131,8 @@ pub fn simulate(
     max_position: f64,
     t0: f64,
 ) -> PyResult<PyLog> {
-    let model = robot_model(robot);
+    // the robot's current model, shared with the simulator (no copy)
+    let model = robot.get().model();
     let integrator: Integrator = integrator.parse().py()?;
     let cfg = SimConfig { dt, integrator, joint_limits, torque_limits, max_speed, max_position };
     let mut sim = Simulator::new(model.clone(), cfg).py()?;
@@ -164,16 +169,40 @@ pub fn simulate(
         if c.nv != model.nv {
             return Err(error_of_class("ShapeError", format!("controller: built for nv = {}, the robot has nv = {}", c.nv, model.nv)));
         }
-        // the built-in controllers and the simulator are plain Rust: release the GIL, and take and
-        // release the controller's lock without it (another thread may wait for the lock holding the
-        // GIL); Ctrl-C stops the run between steps (`interruptible`)
+        // the built-in controllers and the simulator are plain Rust: the run goes on in the calling
+        // thread with the GIL released, taking and releasing the controller's lock without it
+        // (another thread may wait for the lock holding the GIL). Ctrl-C stops it between steps:
+        // every SIGNAL_POLL of the run, the GIL is taken back for a signal check (as
+        // `interruptible` does while it waits; a pool thread's hand-off cost 16 µs per call)
         let s = &mut sim;
         let inner = &c.inner;
-        interruptible(py, move |cancel| {
-            s.cancel = cancel.clone();
-            let mut guard = inner.lock().map_err(|_| opspace::Error::invalid("controller", "poisoned lock"))?;
-            Ok(s.run(&mut **guard, duration))
-        })?
+        let mut signal: Option<PyErr> = None;
+        let sig = &mut signal;
+        let r = py.detach(move || {
+            guarded(|| {
+                let mut guard = inner.lock().map_err(|_| opspace::Error::invalid("controller", "poisoned lock"))?;
+                let mut last = std::time::Instant::now();
+                let mut k = 0u32;
+                Ok(s.run_polled(&mut **guard, duration, || {
+                    k = k.wrapping_add(1);
+                    if k % STEPS_PER_CLOCK_READ != 0 || last.elapsed() < SIGNAL_POLL {
+                        return true;
+                    }
+                    last = std::time::Instant::now();
+                    match Python::attach(|py| py.check_signals()) {
+                        Ok(()) => true,
+                        Err(e) => {
+                            *sig = Some(e);
+                            false
+                        }
+                    }
+                }))
+            })
+        });
+        if let Some(e) = signal {
+            return Err(e);
+        }
+        r.py()?
     } else if controller.is_callable() {
         let mut cb = Callback { f: controller.clone().unbind(), error: None };
         let r = guarded(|| sim.run(&mut cb, duration));

@@ -39,6 +39,7 @@ use crate::error::{Error, Result};
 use crate::kinematics;
 use crate::model::Model;
 use crate::spatial::{Force, Vec3};
+use std::sync::Arc;
 
 /// q̇ = G(q) v in the embedded coordinates: v for 1-dof joints; for a floating
 /// base ṗ = R(λ) v_lin and λ̇ = ½ λ ⊗ (0, ω) (body-axes ω, scalar-first λ).
@@ -100,7 +101,8 @@ impl SimConfig {
 
 /// A simulated robot (its own true [`Model`]) and its state.
 pub struct Simulator {
-    pub model: Model,
+    /// The true model, shared (a simulation of a caller's model copies nothing).
+    pub model: Arc<Model>,
     pub data: Data,
     pub config: SimConfig,
     pub q: Vec<f64>,
@@ -135,8 +137,9 @@ pub struct Simulator {
 
 impl Simulator {
     /// A simulator at the neutral configuration, at rest, t = 0.
-    pub fn new(model: Model, config: SimConfig) -> Result<Self> {
+    pub fn new(model: impl Into<Arc<Model>>, config: SimConfig) -> Result<Self> {
         config.validate()?;
+        let model = model.into();
         let (nq, nv, nb) = (model.nq, model.nv, model.nbodies());
         let data = Data::new(&model);
         let q = model.neutral();
@@ -442,6 +445,14 @@ impl Simulator {
     /// reserved beforehand. On divergence the error says when and where, and the
     /// log holds every row up to it.
     pub fn run(&mut self, controller: &mut dyn Controller, duration: f64) -> Result<()> {
+        self.run_polled(controller, duration, || true)
+    }
+
+    /// [`Simulator::run`] that calls `poll()` between steps (after the [`Simulator::cancel`]
+    /// check, before each step): `false` stops the run there, like the flag (the log holds
+    /// the steps made). The bindings poll for Ctrl-C this way while running in the caller's
+    /// thread.
+    pub fn run_polled(&mut self, controller: &mut dyn Controller, duration: f64, mut poll: impl FnMut() -> bool) -> Result<()> {
         if !(duration >= 0.0) || !duration.is_finite() {
             return Err(Error::invalid("duration", format!("must be finite and non-negative, got {duration}")));
         }
@@ -458,7 +469,7 @@ impl Simulator {
         let n = if steps < usize::MAX as f64 { steps as usize } else { usize::MAX };
         self.log.try_reserve(n)?;
         for _ in 0..n {
-            if self.cancel.is_set() {
+            if self.cancel.is_set() || !poll() {
                 break;
             }
             self.step(controller)?;
