@@ -106,6 +106,38 @@ impl PyLog {
     }
 }
 
+/// Simulators kept between calls (a short run's `Data` and buffers cost as much as 20 of
+/// its steps to allocate and free); one is reused by a call of the same model (the same
+/// `Arc`), [`Simulator::reset`] making it as new. At most [`SPARES`], the last ones used.
+static SPARE: std::sync::Mutex<Vec<Simulator>> = std::sync::Mutex::new(Vec::new());
+const SPARES: usize = 2;
+
+/// A simulator of `model` with `config`: a spare one reset, or a new one. Never waits for
+/// the spares' lock (a call holding it is another thread's, for a moment).
+fn spare_simulator(model: &std::sync::Arc<opspace::Model>, config: SimConfig) -> PyResult<Simulator> {
+    let spare = SPARE.try_lock().ok().and_then(|mut s| {
+        let i = s.iter().position(|sim| std::sync::Arc::ptr_eq(&sim.model, model))?;
+        Some(s.swap_remove(i))
+    });
+    match spare {
+        Some(mut sim) => {
+            sim.reset(config).py()?;
+            Ok(sim)
+        }
+        None => Simulator::new(model.clone(), config).py(),
+    }
+}
+
+/// Keeps `sim` (its log taken) for a next call, dropping the oldest spare beyond [`SPARES`].
+fn keep_spare(sim: Simulator) {
+    if let Ok(mut s) = SPARE.try_lock() {
+        if s.len() >= SPARES {
+            s.remove(0);
+        }
+        s.push(sim);
+    }
+}
+
 /// Simulates `robot` (the true model) in closed loop with `controller` (a
 /// built-in Controller, or a callable f(t, q, v) -> tau) from (q0, v0) for
 /// `duration` seconds; see the module doc of `opspace.sim`.
@@ -135,7 +167,7 @@ pub fn simulate(
     let model = robot.get().model();
     let integrator: Integrator = integrator.parse().py()?;
     let cfg = SimConfig { dt, integrator, joint_limits, torque_limits, max_speed, max_position };
-    let mut sim = Simulator::new(model.clone(), cfg).py()?;
+    let mut sim = spare_simulator(&model, cfg)?;
     let q0 = dyn_vec_arg("q0", q0)?;
     let v0 = match v0 {
         Some(v) => dyn_vec_arg("v0", v)?,
@@ -214,6 +246,9 @@ pub fn simulate(
         return Err(invalid("controller: expected an opspace Controller or a callable f(t, q, v) -> tau".into()));
     };
     let log = PyLog { log: std::mem::take(&mut sim.log) };
+    if result.is_ok() {
+        keep_spare(sim);
+    }
     match result {
         Ok(()) => Ok(log),
         Err(e) => {

@@ -174,6 +174,34 @@ impl Simulator {
         })
     }
 
+    /// Makes this simulator what [`Simulator::new`] of its model with `config` makes (no
+    /// plane or contacts, the neutral configuration at rest, t = 0, an empty log, every
+    /// scratch buffer zero), keeping its buffers: a caller that runs many short
+    /// simulations of one model reuses one simulator instead of allocating a `Data`.
+    pub fn reset(&mut self, config: SimConfig) -> Result<()> {
+        config.validate()?;
+        self.config = config;
+        let (model, q) = (&self.model, &mut self.q);
+        q.iter_mut().for_each(|x| *x = 0.0);
+        for j in &model.joints {
+            j.neutral(&model.lower, &model.upper, q);
+        }
+        let zero = |x: &mut Vec<f64>| x.iter_mut().for_each(|x| *x = 0.0);
+        for x in [&mut self.v, &mut self.tau, &mut self.task_x, &mut self.task_xd, &mut self.qs, &mut self.vs, &mut self.rate_q, &mut self.sum_q, &mut self.sum_v, &mut self.sum_a] {
+            zero(x);
+        }
+        self.t = 0.0;
+        self.steps = 0;
+        self.t0 = 0.0;
+        self.plane = None;
+        self.contacts.clear();
+        self.contact_forces.clear();
+        self.fext.iter_mut().for_each(|f| *f = Force::zero());
+        self.log = Log::new(self.model.nq, self.model.nv, 0, 0);
+        self.cancel = crate::cancel::Cancel::default();
+        Ok(())
+    }
+
     /// Sets the state and the time, and clears the log.
     pub fn set_state(&mut self, q: &[f64], v: &[f64], t: f64) -> Result<()> {
         self.model.check_q(q)?;
