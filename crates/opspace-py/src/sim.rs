@@ -217,7 +217,7 @@ pub fn simulate(
                 let mut k = 0u32;
                 Ok(s.run_polled(&mut **guard, duration, || {
                     k = k.wrapping_add(1);
-                    if k % STEPS_PER_CLOCK_READ != 0 || last.elapsed() < SIGNAL_POLL {
+                    if !k.is_multiple_of(STEPS_PER_CLOCK_READ) || last.elapsed() < SIGNAL_POLL {
                         return true;
                     }
                     last = std::time::Instant::now();
