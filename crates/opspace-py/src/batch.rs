@@ -16,7 +16,8 @@
 //!   machine), each chunk with its own `Data`;
 //! * the calling thread waits with the GIL released and checks for signals every
 //!   [`SIGNAL_POLL`]: on Ctrl-C the workers stop at their next item and the call raises
-//!   KeyboardInterrupt ([`interruptible`], also used by IK and the simulator).
+//!   KeyboardInterrupt ([`interruptible`], also used by IK; the simulator polls for
+//!   signals itself in the calling thread, `Simulator::run_polled`).
 
 use crate::convert::{error_of_class, to_pyerr, PyResultExt, MAX_ARGS};
 use crate::robot::Snap;
