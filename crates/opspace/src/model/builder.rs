@@ -1,7 +1,7 @@
 //! The model builder: a description of links and joints (as in a URDF),
 //! validated once and turned into a [`Model`].
 
-use super::{check_inertia, inertia_tolerance, Frame, FrameKind, InertiaNote, JointKind, Model, Visual};
+use super::{check_inertia, inertia_tolerance, Frame, FrameKind, InertiaNote, Joint, JointKind, Model, Visual};
 use crate::error::{Error, Result};
 use crate::spatial::{Inertia, Transform, Vec3};
 use std::collections::HashMap;
@@ -392,5 +392,58 @@ fn name_joint_frames(m: &mut Model, joint_frames: Vec<(usize, String)>, floating
     m.frame_index.clear();
     for (i, f) in m.frames.iter().enumerate() {
         m.frame_index.insert(f.name.clone(), i);
+    }
+}
+
+impl Model {
+    /// Appends a moving joint (`kind` with a unit axis) and its body to the model: the
+    /// coordinates, the body slots, and the limits — those of `spec` where the kind has
+    /// them, a continuous joint unbounded, a floating joint ±∞ (position) and ±1
+    /// (quaternion). Returns the body index.
+    pub(crate) fn push_joint(&mut self, name: &str, kind: JointKind, parent: Option<usize>, placement: Transform, link_name: &str, spec: Option<&JointSpec>) -> usize {
+        let (nq, nv) = (kind.nq(), kind.nv());
+        self.joints.push(Joint::new(name, kind, placement, self.nq, self.nv));
+        if self.joints[self.joints.len() - 1].quat_index().is_some() {
+            self.quaternion_joints.push(self.joints.len() - 1);
+        }
+        self.parent.push(parent);
+        self.inertias.push(crate::spatial::Inertia::zero());
+        self.body_names.push(link_name.to_string());
+        let velocity = spec.map_or(f64::INFINITY, |s| s.velocity);
+        let effort = spec.map_or(f64::INFINITY, |s| s.effort);
+        match kind {
+            JointKind::Floating => {
+                self.lower.extend_from_slice(&[f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY, -1.0, -1.0, -1.0, -1.0]);
+                self.upper.extend_from_slice(&[f64::INFINITY, f64::INFINITY, f64::INFINITY, 1.0, 1.0, 1.0, 1.0]);
+                self.velocity_limit.extend_from_slice(&[f64::INFINITY; 6]);
+                self.effort_limit.extend_from_slice(&[f64::INFINITY; 6]);
+            }
+            JointKind::Ball => {
+                self.lower.extend_from_slice(&[-1.0; 4]);
+                self.upper.extend_from_slice(&[1.0; 4]);
+                self.velocity_limit.extend_from_slice(&[velocity; 3]);
+                self.effort_limit.extend_from_slice(&[effort; 3]);
+            }
+            JointKind::Continuous { .. } => {
+                self.lower.push(f64::NEG_INFINITY);
+                self.upper.push(f64::INFINITY);
+                self.velocity_limit.push(velocity);
+                self.effort_limit.push(effort);
+            }
+            JointKind::Fixed => {}
+            JointKind::Revolute { .. } | JointKind::Prismatic { .. } => {
+                self.lower.push(spec.map_or(f64::NEG_INFINITY, |s| s.lower));
+                self.upper.push(spec.map_or(f64::INFINITY, |s| s.upper));
+                self.velocity_limit.push(velocity);
+                self.effort_limit.push(effort);
+            }
+        }
+        for (to, x) in [(&mut self.armature, spec.map_or(0.0, |s| s.armature)), (&mut self.damping, spec.map_or(0.0, |s| s.damping)),
+                        (&mut self.friction_loss, spec.map_or(0.0, |s| s.friction_loss))] {
+            to.extend(std::iter::repeat_n(x, nv));
+        }
+        self.nq += nq;
+        self.nv += nv;
+        self.joints.len() - 1
     }
 }

@@ -1,0 +1,123 @@
+//! The regular case of [`super::treated_spd_inverse`] and [`super::treated_spd_apply`]: the
+//! unit-equilibrated C = S M S, the proof by one Cholesky factorization that no treatment
+//! engages ([`no_ratio_below`]), and the factor of C that then serves the plain inverse or
+//! solve; fixed-size kernels for the 6-D and 3-D tasks.
+
+/// [`regular_factor`] for N × N on stack arrays (`cm[col][row]`), which the compiler keeps in
+/// registers and unrolls; the same arithmetic, except that the factorization multiplies by
+/// the reciprocal of each pivot's root.
+#[inline(always)]
+pub(super) fn regular_factor_fixed<const N: usize>(s: &[f64], a: &[f64], c: &mut [f64], l: &mut [f64], tau: f64) -> bool {
+    let (s, a, c, l) = (&s[..N], &a[..N * N], &mut c[..N * N], &mut l[..N * N]);
+    let mut cm = [[0.0f64; N]; N];
+    let (mut frobenius2, mut row_sum) = (0.0f64, [0.0f64; N]);
+    for col in 0..N {
+        for r in 0..N {
+            let x = s[r] * a[col * N + r] * s[col];
+            cm[col][r] = x;
+            c[col * N + r] = x;
+            frobenius2 += x * x;
+            row_sum[r] += x.abs();
+        }
+    }
+    // β = min(‖C‖_F, ‖C‖_∞) (see `spectral_radius_bound`), then the proof of `no_ratio_below`
+    let beta = frobenius2.sqrt().min(row_sum.iter().copied().fold(0.0f64, f64::max));
+    let shift = tau * beta.max(1.0);
+    let mut shifted = cm;
+    for (i, col) in shifted.iter_mut().enumerate() {
+        col[i] -= shift;
+    }
+    if !cholesky_fixed(&mut shifted) || !cholesky_fixed(&mut cm) {
+        return false;
+    }
+    for col in 0..N {
+        l[col * N..(col + 1) * N].copy_from_slice(&cm[col]);
+    }
+    true
+}
+
+/// G = L Lᵀ in place on `g[col][row]` (lower triangle), pivots > 0 and finite.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // (indices as in `cholesky::cholesky_kernel`)
+fn cholesky_fixed<const N: usize>(g: &mut [[f64; N]; N]) -> bool {
+    for j in 0..N {
+        let mut d = g[j][j];
+        for k in 0..j {
+            d -= g[k][j] * g[k][j];
+        }
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        if !(d > 0.0) || !d.is_finite() {
+            return false;
+        }
+        let root = d.sqrt();
+        g[j][j] = root;
+        let inv = 1.0 / root;
+        for i in j + 1..N {
+            let mut x = g[j][i];
+            for k in 0..j {
+                x -= g[k][i] * g[k][j];
+            }
+            g[j][i] = x * inv;
+        }
+    }
+    true
+}
+
+/// C = S M S, then [`no_ratio_below`] and the factor of C (see `equilibrate_and_factor` in the parent module).
+#[inline(always)]
+pub(super) fn regular_factor(s: &[f64], a: &[f64], c: &mut [f64], l: &mut [f64], shifted: &mut [f64], m: usize, tau: f64) -> bool {
+    for col in 0..m {
+        for r in 0..m {
+            c[col * m + r] = s[r] * a[col * m + r] * s[col];
+        }
+    }
+    // the proof first: a state it does not clear goes to the eigen path without a second factorization
+    if !no_ratio_below(tau, c, shifted, m) {
+        return false;
+    }
+    l.copy_from_slice(c);
+    crate::linalg::cholesky::cholesky_kernel(l, m, 0.0).is_ok()
+}
+
+/// An upper bound of the spectral radius of the symmetric X (m × m, column-major):
+/// min(‖X‖_F, ‖X‖_∞), the Frobenius norm (√Σλ_i² ≥ max |λ_i|) and the largest absolute row
+/// sum (an induced norm, so ≥ every |λ_i|; Gershgorin), each at most √m max |λ_i| (the
+/// trace, Σ μ_i for X positive semi-definite, can be m μ_max).
+#[inline(always)]
+pub(super) fn spectral_radius_bound(x: &[f64], m: usize) -> f64 {
+    let (mut frobenius2, mut row_sum_max) = (0.0f64, 0.0f64);
+    for r in 0..m {
+        let mut row_sum = 0.0;
+        for c in 0..m {
+            let v = x[c * m + r];
+            frobenius2 += v * v;
+            row_sum += v.abs();
+        }
+        row_sum_max = row_sum_max.max(row_sum);
+    }
+    frobenius2.sqrt().min(row_sum_max)
+}
+
+/// Whether every ratio r_i = μ_i / max(μ_max, 1) of the eigenvalues μ_i of the symmetric C
+/// (m × m, column-major) is ≥ `tau`, proved by one Cholesky factorization, without the
+/// eigen-decomposition (`shifted`, m × m, is overwritten).
+///
+/// Proof. With β := [`spectral_radius_bound`](C) ≥ μ_max and s := τ · max(β, 1), a Cholesky
+/// factorization of C − s I with positive pivots proves C − s I positive definite, i.e.
+/// μ_min > s. Hence, for every i, r_i ≥ μ_min / max(μ_max, 1) > τ · max(β, 1) / max(μ_max, 1)
+/// ≥ τ. No treatment then engages: the blended weight is 1 for r ≥ upper = τ, the adaptive
+/// damping k(r_min) = 0 for r_min ≥ threshold = τ, and the truncation keeps every direction
+/// with r ≥ threshold; the treated inverse of C is Σ w_i w_iᵀ / μ_i = C⁻¹. The condition is
+/// sufficient only: a false "no" (β up to √m times μ_max) costs the eigen path, never a
+/// skipped treatment. In floating point the factorization is that of C − s I + E with
+/// ‖E‖ of order m ε ‖C‖, so a state within that of the threshold may be classified either
+/// way, as it may by the eigen path's own rounding.
+#[inline(always)]
+fn no_ratio_below(tau: f64, c: &[f64], shifted: &mut [f64], m: usize) -> bool {
+    let shift = tau * spectral_radius_bound(c, m).max(1.0);
+    shifted.copy_from_slice(c);
+    for i in 0..m {
+        shifted[i * m + i] -= shift;
+    }
+    crate::linalg::cholesky::cholesky_kernel(shifted, m, 0.0).is_ok()
+}
