@@ -552,3 +552,7 @@ def simulate(
 # ---- defaults (defaults.rs)
 def defaults() -> Dict[str, Dict[str, Any]]:
     """The default options of the Python API, by group: "task", "regularization", "posture", "force", "plane", "sim", "ik"."""
+
+# ---- large batch outputs (outbuf.rs)
+def _spare_output_bytes() -> int:
+    """The bytes of the freed batch-output mappings kept for reuse (at most two; MADV_FREE'd). For tests."""

@@ -8,7 +8,10 @@
 //! * inputs are read in place (no copy of what numpy holds): an item whose numbers are
 //!   not contiguous (a Fortran-order or strided array) is gathered into a small buffer;
 //! * outputs are fresh uninitialised numpy arrays (every kernel writes all its output,
-//!   so each entry is written exactly once) or the caller's `out=` array; their sizes
+//!   so each entry is written exactly once; a batch's of 4 MB or more over a mapping of
+//!   [`crate::outbuf`], which keeps a bounded spare of dropped ones) or the caller's `out=`
+//!   array; those whose pages are already there and of 8 MB or more are written with
+//!   non-temporal stores; their sizes
 //!   are computed with checked arithmetic and an allocation that fails is a MemoryError;
 //!   a single call's output is the array of an earlier result that its caller dropped when
 //!   there is one of its shape ([`OutputCache`]: nobody can see the difference);
@@ -327,7 +330,7 @@ pub(crate) struct GilCell<T>(std::cell::UnsafeCell<T>);
 unsafe impl<T: Send> Sync for GilCell<T> {}
 
 impl<T> GilCell<T> {
-    pub(crate) fn new(v: T) -> Self {
+    pub(crate) const fn new(v: T) -> Self {
         GilCell(std::cell::UnsafeCell::new(v))
     }
     /// `f` must not run Python code (that could re-enter the cell).
@@ -489,6 +492,46 @@ pub fn new_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, P
     Ok(unsafe { a.cast_into_unchecked() })
 }
 
+/// A fresh output of a batch, of shape `dims`, and whether its pages may already be there: of
+/// [`BIG_BYTES`](crate::outbuf::BIG_BYTES) or more over a mapping of [`crate::outbuf`] (a spare
+/// one: true), smaller (or when no mapping can be made) numpy's ([`new_output`]: false).
+fn batch_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, bool)> {
+    let bytes = dims.iter().try_fold(8usize, |a, &d| a.checked_mul(d)).filter(|&b| b <= isize::MAX as usize);
+    let Some((m, resident)) = bytes.filter(|&b| b >= crate::outbuf::BIG_BYTES).and_then(|b| crate::outbuf::take(py, b)) else {
+        return Ok((new_output(py, dims)?, false));
+    };
+    let data = m.ptr();
+    // the array's base: the mapping goes back to `outbuf` when the array is freed
+    let base = pyo3::types::PyCapsule::new_with_value_and_destructor(py, m, c"opspace batch output", |m, _| crate::outbuf::give_back(m))?;
+    let mut d = [0 as npy_intp; MAX_ARGS];
+    for (x, &n) in d.iter_mut().zip(dims) {
+        *x = n as npy_intp;
+    }
+    let f = facts(py);
+    // SAFETY: the numpy C API: a C-contiguous float64 array over the mapping (at least `bytes`,
+    // aligned to 2 MB), with a new reference to the float64 descriptor (the call steals it)
+    let ptr = unsafe {
+        PY_ARRAY_API.PyArray_NewFromDescr(
+            py,
+            f.array_type.as_ptr().cast(),
+            f.f64_descr.clone_ref(py).into_bound(py).into_dtype_ptr(),
+            dims.len() as std::ffi::c_int,
+            d.as_mut_ptr(),
+            std::ptr::null_mut(),
+            data.cast(),
+            npyffi::NPY_ARRAY_CARRAY,
+            std::ptr::null_mut(),
+        )
+    };
+    let a = unsafe { Bound::from_owned_ptr_or_err(py, ptr) }?;
+    // SAFETY: a fresh array; the call steals the reference to `base` (also on failure)
+    if unsafe { PY_ARRAY_API.PyArray_SetBaseObject(py, a.as_ptr().cast(), base.into_ptr()) } != 0 {
+        return Err(PyErr::fetch(py));
+    }
+    // SAFETY: PyArray_NewFromDescr made a float64 ndarray
+    Ok((unsafe { a.cast_into_unchecked() }, resident))
+}
+
 /// The caller's `out=` array for an output of shape `dims`: a writeable, aligned,
 /// C-contiguous float64 ndarray of exactly that shape, overlapping no input.
 fn out_arg<'py>(out: &Bound<'py, PyAny>, dims: &[usize], prepared: &Prepared<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
@@ -607,6 +650,12 @@ where
     };
     // fixed-size arrays, not vectors: the batch's bookkeeping allocates nothing per item
     let (ins, mut ptrs) = (views(prepared), [OutView(std::ptr::null_mut(), 0); MAX_ARGS]);
+    // which outputs are written with non-temporal stores, each item through a staging buffer:
+    // a large one whose pages are already there (the caller's `out=`, a spare mapping): no
+    // read of its lines from memory before they are written, half the memory traffic. (Not
+    // pages that are new: the kernel zeroes them through the cache on first touch, where
+    // ordinary stores find them; measured, streaming made the fresh Talos A batch slower.)
+    let mut stream = [false; MAX_ARGS];
     let mut outs = Outputs::new();
     for (i, s) in out_shapes.iter().enumerate() {
         let mut dims = [0usize; MAX_ARGS];
@@ -614,46 +663,42 @@ where
         dims[0] = n;
         dims[1..1 + s.len()].copy_from_slice(s);
         let dims = &dims[..1 + s.len()];
-        let a = match out.filter(|o| i == 0 && !o.is_none()) {
-            Some(o) => out_arg(o, dims, prepared)?,
-            None => new_output(py, dims)?,
+        let (a, resident) = match out.filter(|o| i == 0 && !o.is_none()) {
+            Some(o) => (out_arg(o, dims, prepared)?, true),
+            None => batch_output(py, dims)?,
         };
-        ptrs[i] = OutView(a.data(), s.iter().product());
+        let item: usize = s.iter().product();
+        stream[i] = STREAMING && resident && item.saturating_mul(n).saturating_mul(8) >= STREAM_MIN_BYTES;
+        ptrs[i] = OutView(a.data(), item);
         outs.push(a);
     }
     let model = &robot.model;
-    // a large `out=` is written with non-temporal stores (no read of its lines from memory
-    // before they are written: half the memory traffic), each item through a staging buffer.
-    // (Not a fresh output: the kernel has just zeroed its pages through the cache, where
-    // ordinary stores find them; measured, streaming made the fresh Talos A batch slower.)
-    let item_len: usize = ptrs[..nout].iter().map(|p| p.1).sum();
-    let given = out.is_some_and(|o| !o.is_none());
-    let stream = STREAMING && given && item_len.saturating_mul(n).saturating_mul(8) >= STREAM_MIN_BYTES;
+    let stage_len: usize = ptrs[..nout].iter().zip(&stream).filter(|(_, s)| **s).map(|(p, _)| p.1).sum();
     // gather buffers (they allocate only for an input whose items are not contiguous), the staging buffer
-    let scratch = || -> ([Vec<f64>; MAX_ARGS], Vec<f64>, X) { (std::array::from_fn(|_| Vec::new()), vec![0.0; if stream { item_len } else { 0 }], new_extra()) };
+    let scratch = || -> ([Vec<f64>; MAX_ARGS], Vec<f64>, X) { (std::array::from_fn(|_| Vec::new()), vec![0.0; stage_len], new_extra()) };
     let item = |d: &mut Data, (bufs, stage, x): &mut ([Vec<f64>; MAX_ARGS], Vec<f64>, X), k: usize| {
         // SAFETY: k < the batch; the inputs live until the call returns
         let in_sl = unsafe { item_inputs(&ins[..nin], bufs, k) };
         let mut out_sl: [&mut [f64]; MAX_ARGS] = Default::default();
-        if stream {
-            let mut rest = &mut stage[..];
-            for (slot, p) in out_sl.iter_mut().zip(&ptrs[..nout]) {
+        let mut rest = &mut stage[..];
+        for ((slot, p), &st) in out_sl.iter_mut().zip(&ptrs[..nout]).zip(&stream) {
+            if st {
                 let (a, b) = std::mem::take(&mut rest).split_at_mut(p.1);
                 *slot = a;
                 rest = b;
+            } else {
+                // SAFETY: item k writes only its own disjoint range of each output
+                *slot = unsafe { std::slice::from_raw_parts_mut(p.0.add(k * p.1), p.1) };
             }
-            f(model, d, x, &in_sl[..nin], &mut out_sl[..nout])?;
-            for (o, p) in out_sl[..nout].iter().zip(&ptrs[..nout]) {
+        }
+        f(model, d, x, &in_sl[..nin], &mut out_sl[..nout])?;
+        if stage_len > 0 {
+            for ((o, p), _) in out_sl[..nout].iter().zip(&ptrs[..nout]).zip(&stream).filter(|(_, s)| **s) {
                 // SAFETY: item k writes only its own disjoint range of each output
                 unsafe { stream_copy(p.0.add(k * p.1), o) };
             }
-            return Ok(());
         }
-        for (slot, p) in out_sl.iter_mut().zip(&ptrs[..nout]) {
-            // SAFETY: item k writes only its own disjoint range of each output
-            *slot = unsafe { std::slice::from_raw_parts_mut(p.0.add(k * p.1), p.1) };
-        }
-        f(model, d, x, &in_sl[..nin], &mut out_sl[..nout])
+        Ok(())
     };
     batch_map(py, model, n, scratch, item)?;
     Ok(outs)

@@ -16,6 +16,7 @@ pub mod dynamics;
 pub mod ik;
 pub mod io;
 pub mod kinematics;
+pub mod outbuf;
 pub mod linalg;
 pub mod pickle;
 pub mod representations;
@@ -41,6 +42,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     representations::register(m)?;
     m.add_class::<ik::PyIkResult>()?;
     defaults::register(m)?;
+    m.add_function(wrap_pyfunction!(outbuf::_spare_output_bytes, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
