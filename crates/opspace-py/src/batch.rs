@@ -643,11 +643,49 @@ pub fn run_multi_with<'py, X, F>(
 where
     F: Fn(&Model, &mut Data, &mut X, &[&[f64]], &mut [&mut [f64]]) -> opspace::Result<()> + Sync,
 {
+    match prepared.batch {
+        None => run_one(py, robot, prepared, out_shapes, out, new_extra, f),
+        Some(n) => run_batch(py, robot, prepared, n, out_shapes, out, new_extra, false, |m, d, x, i, o| f(m, d, x, i, o).map(|()| None)),
+    }
+}
+
+/// [`run`] for a kernel whose result is a slice of its workspace (A, b, g): `f` returns it and
+/// the runner copies it into the output (a streamed output straight from the workspace, with
+/// no staging copy: for the Talos mass matrix 11.5 KB per item).
+pub fn run_copied<'py, F>(py: Python<'py>, robot: &Snap<'_>, prepared: &Prepared<'py>, out_shape: &[usize], out: Option<&Bound<'py, PyAny>>, f: F) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+where
+    F: for<'d> Fn(&Model, &'d mut Data, &[&[f64]]) -> opspace::Result<&'d [f64]> + Sync,
+{
+    let mut v = match prepared.batch {
+        None => run_one(py, robot, prepared, &[out_shape], out, || (), |m, d, _, i, o| {
+            o[0].copy_from_slice(f(m, d, i)?);
+            Ok(())
+        })?,
+        Some(n) => run_batch(py, robot, prepared, n, &[out_shape], out, || (), true, |m, d, _, i, _| f(m, d, i).map(Some))?,
+    };
+    Ok(v.pop().expect("one output"))
+}
+
+/// The batch of [`run_multi_with`] (n items). `copied`: `f` writes nothing and returns the
+/// numbers of the single output (Some), which are copied (or streamed) into it here.
+#[allow(clippy::too_many_arguments)]
+fn run_batch<'py, X, F>(
+    py: Python<'py>,
+    robot: &Snap<'_>,
+    prepared: &Prepared<'py>,
+    n: usize,
+    out_shapes: &[&[usize]],
+    out: Option<&Bound<'py, PyAny>>,
+    new_extra: impl Fn() -> X + Sync,
+    copied: bool,
+    f: F,
+) -> PyResult<Outputs<'py>>
+where
+    F: for<'d> Fn(&Model, &'d mut Data, &mut X, &[&[f64]], &mut [&mut [f64]]) -> opspace::Result<Option<&'d [f64]>> + Sync,
+{
     let (nin, nout) = (prepared.arrays.len(), out_shapes.len());
     assert!(nout <= MAX_ARGS && nin <= MAX_ARGS, "at most {MAX_ARGS} inputs and outputs");
-    let Some(n) = prepared.batch else {
-        return run_one(py, robot, prepared, out_shapes, out, new_extra, f);
-    };
+    assert!(!copied || nout == 1, "a copied result is one output");
     // fixed-size arrays, not vectors: the batch's bookkeeping allocates nothing per item
     let (ins, mut ptrs) = (views(prepared), [OutView(std::ptr::null_mut(), 0); MAX_ARGS]);
     // which outputs are written with non-temporal stores, each item through a staging buffer:
@@ -673,13 +711,27 @@ where
         outs.push(a);
     }
     let model = &robot.model;
-    let stage_len: usize = ptrs[..nout].iter().zip(&stream).filter(|(_, s)| **s).map(|(p, _)| p.1).sum();
+    let stage_len: usize = if copied { 0 } else { ptrs[..nout].iter().zip(&stream).filter(|(_, s)| **s).map(|(p, _)| p.1).sum() };
     // gather buffers (they allocate only for an input whose items are not contiguous), the staging buffer
     let scratch = || -> ([Vec<f64>; MAX_ARGS], Vec<f64>, X) { (std::array::from_fn(|_| Vec::new()), vec![0.0; stage_len], new_extra()) };
     let item = |d: &mut Data, (bufs, stage, x): &mut ([Vec<f64>; MAX_ARGS], Vec<f64>, X), k: usize| {
         // SAFETY: k < the batch; the inputs live until the call returns
         let in_sl = unsafe { item_inputs(&ins[..nin], bufs, k) };
         let mut out_sl: [&mut [f64]; MAX_ARGS] = Default::default();
+        if copied {
+            let src = f(model, d, x, &in_sl[..nin], &mut [])?.expect("a copied result");
+            let p = ptrs[0];
+            assert!(src.len() == p.1, "a result of {} numbers for an output of {}", src.len(), p.1);
+            // SAFETY: item k writes only its own disjoint range of the output
+            unsafe {
+                if stream[0] {
+                    stream_copy(p.0.add(k * p.1), src)
+                } else {
+                    std::ptr::copy_nonoverlapping(src.as_ptr(), p.0.add(k * p.1), p.1)
+                }
+            }
+            return Ok(());
+        }
         let mut rest = &mut stage[..];
         for ((slot, p), &st) in out_sl.iter_mut().zip(&ptrs[..nout]).zip(&stream) {
             if st {

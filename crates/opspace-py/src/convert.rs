@@ -228,7 +228,7 @@ fn mismatch_error<'py>(inputs: &[Input<'_, 'py>], arrays: &[(Bound<'py, PyArrayD
     )
 }
 
-pub use crate::batch::{batch_map, guarded, interruptible, map_items, run, run_multi, run_multi_with, run_scalar, run_scalar_with, run_with};
+pub use crate::batch::{batch_map, guarded, interruptible, map_items, run, run_copied, run_multi, run_multi_with, run_scalar, run_scalar_with, run_with};
 
 /// A frame argument: a name or an index.
 pub fn frame_arg(model: &Model, frame: &Bound<'_, PyAny>) -> PyResult<usize> {

@@ -2,7 +2,7 @@
 //! dynamics, Christoffel symbols, energies. Every method takes single inputs
 //! or stacks (N, width), like the kinematics (see `convert.rs`).
 
-use crate::convert::{error_of_class, input, prepare, run, run_scalar, write_row_major};
+use crate::convert::{error_of_class, input, prepare, run, run_copied, run_scalar, write_row_major};
 use crate::robot::PyRobot;
 use numpy::{PyArrayDyn, PyUntypedArrayMethods};
 use opspace::dynamics;
@@ -58,11 +58,10 @@ impl PyRobot {
         let r = self.snap();
         let nv = r.model.nv;
         let p = prepare(&[input("q", q, r.model.nq)])?;
-        run(py, &r, &p, &[nv, nv], out, |m, d, i, o| {
+        run_copied(py, &r, &p, &[nv, nv], out, |m, d, i| {
             dynamics::crba(m, d, i[0])?;
             // symmetric: the column-major buffer is also the row-major one
-            o.copy_from_slice(d.dynamics.mass_matrix.as_slice());
-            Ok(())
+            Ok(d.dynamics.mass_matrix.as_slice())
         })
     }
 
