@@ -180,3 +180,21 @@ def test_a_forked_child_uses_and_frees_mapped_outputs():
     """)
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0 and r.stdout.strip().endswith("OK"), (r.returncode, r.stdout, r.stderr[-3000:])
+
+
+def test_outputs_alive_at_exit_are_freed_quietly():
+    # arrays over mappings still held when the interpreter shuts down (module globals, a cycle
+    # collected at exit, a spare): their destructors run during finalization without a crash
+    code = textwrap.dedent("""
+        import numpy as np, opspace
+        robot = opspace.models.load("panda")
+        Q = robot.random_configuration(seed=9, n=20000)
+        kept = robot.mass_matrix(Q)
+        spare = robot.mass_matrix(Q); del spare
+        class Cycle:
+            pass
+        c = Cycle(); c.self = c; c.a = robot.jacobian(Q, "ee")
+        print("OK", kept.shape)
+    """)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.strip().startswith("OK"), (r.returncode, r.stdout, r.stderr[-3000:])

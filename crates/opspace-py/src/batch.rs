@@ -330,7 +330,7 @@ pub(crate) struct GilCell<T>(std::cell::UnsafeCell<T>);
 unsafe impl<T: Send> Sync for GilCell<T> {}
 
 impl<T> GilCell<T> {
-    pub(crate) const fn new(v: T) -> Self {
+    pub(crate) fn new(v: T) -> Self {
         GilCell(std::cell::UnsafeCell::new(v))
     }
     /// `f` must not run Python code (that could re-enter the cell).
@@ -497,7 +497,7 @@ pub fn new_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, P
 /// one: true), smaller (or when no mapping can be made) numpy's ([`new_output`]: false).
 fn batch_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, bool)> {
     let bytes = dims.iter().try_fold(8usize, |a, &d| a.checked_mul(d)).filter(|&b| b <= isize::MAX as usize);
-    let Some((m, resident)) = bytes.filter(|&b| b >= crate::outbuf::BIG_BYTES).and_then(|b| crate::outbuf::take(py, b)) else {
+    let Some((m, resident)) = bytes.filter(|&b| b >= crate::outbuf::BIG_BYTES).and_then(crate::outbuf::take) else {
         return Ok((new_output(py, dims)?, false));
     };
     let data = m.ptr();

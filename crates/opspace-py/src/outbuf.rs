@@ -99,17 +99,27 @@ fn map(bytes: usize) -> Option<Mapping> {
     }
 }
 
-/// The freed mappings kept for reuse (the most recent last), read and written with the GIL.
-static SPARE: crate::batch::GilCell<arrayvec::ArrayVec<Mapping, SPARES>> = crate::batch::GilCell::new(arrayvec::ArrayVec::new_const());
+/// The freed mappings kept for reuse (the most recent last). A lock, not the GIL's cell: the
+/// arrays' destructors may run where no Python token can be had (interpreter shutdown). It is
+/// only taken by threads that hold the GIL (a call, an array's deallocation), so a `fork` (which
+/// holds the GIL) never copies it locked.
+static SPARE: std::sync::Mutex<arrayvec::ArrayVec<Mapping, SPARES>> = std::sync::Mutex::new(arrayvec::ArrayVec::new_const());
+
+fn spares() -> std::sync::MutexGuard<'static, arrayvec::ArrayVec<Mapping, SPARES>> {
+    SPARE.lock().unwrap_or_else(|e| e.into_inner())
+}
 
 /// A mapping for an output of `bytes` (≥ [`BIG_BYTES`]): a spare one when one fits (the bool is
 /// true: its pages may be resident, written without faults), else a fresh one; None when the
 /// kernel refuses a mapping (not on Linux: always None, numpy's memory is used).
-pub fn take(py: Python<'_>, bytes: usize) -> Option<(Mapping, bool)> {
+pub fn take(bytes: usize) -> Option<(Mapping, bool)> {
     #[cfg(target_os = "linux")]
     {
         let len = bytes.checked_next_multiple_of(HUGE)?;
-        let spare = SPARE.with(py, |s| s.iter().rposition(|m| m.len >= len && m.len / 2 <= len).map(|k| s.remove(k)));
+        let spare = {
+            let mut s = spares();
+            s.iter().rposition(|m| m.len >= len && m.len / 2 <= len).map(|k| s.remove(k))
+        };
         match spare {
             Some(m) => Some((m, true)),
             None => map(len).map(|m| (m, false)),
@@ -117,7 +127,7 @@ pub fn take(py: Python<'_>, bytes: usize) -> Option<(Mapping, bool)> {
     }
     #[cfg(not(target_os = "linux"))]
     {
-        let _ = (py, bytes);
+        let _ = bytes;
         None
     }
 }
@@ -132,14 +142,13 @@ pub fn give_back(m: Mapping) {
         }
         // SAFETY: the mapping is ours; its contents are not needed any more
         unsafe { sys::madvise(m.ptr.cast(), m.len, sys::MADV_FREE) };
-        let old = Python::attach(|py| {
-            SPARE.with(py, |s| {
-                let old = if s.is_full() { Some(s.remove(0)) } else { None };
-                s.push(m);
-                old
-            })
-        });
-        drop(old); // (unmapped, outside the cell)
+        let old = {
+            let mut s = spares();
+            let old = if s.is_full() { Some(s.remove(0)) } else { None };
+            s.push(m);
+            old
+        };
+        drop(old); // (unmapped, outside the lock)
     }
     #[cfg(not(target_os = "linux"))]
     drop(m);
@@ -147,6 +156,6 @@ pub fn give_back(m: Mapping) {
 
 /// The bytes of the spare mappings (for the tests of the bound).
 #[pyfunction]
-pub fn _spare_output_bytes(py: Python<'_>) -> usize {
-    SPARE.with(py, |s| s.iter().map(|m| m.len).sum())
+pub fn _spare_output_bytes() -> usize {
+    spares().iter().map(|m| m.len).sum()
 }
