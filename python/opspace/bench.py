@@ -270,7 +270,11 @@ def python_level(robots_states, reps=101, batch_n=10000, budget_s=None, ticks=Tr
             rows.append((robot, label, ta, tb, rr, f"{note}; max |difference| {err:.0e}", err))
 
         if batch_n:
-            # a batch of batch_n states vs a Python loop
+            # a batch of batch_n states vs a Python loop. Each call's result is dropped before the
+            # next call, as in a loop over batches: from the second round on, a fresh batch output
+            # of 4 MB or more is served by the mapping that the previous one gave back (outbuf.rs:
+            # no page faults), as glibc serves the loop's 10 000 small arrays from the heap memory
+            # it kept (no page faults either). The first batch of a process pays them.
             rng = np.random.default_rng(1)
             idx = rng.integers(0, len(Qo), batch_n)
             QB = np.array([Qo[i] for i in idx])
