@@ -198,3 +198,22 @@ def test_outputs_alive_at_exit_are_freed_quietly():
     """)
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0 and r.stdout.strip().startswith("OK"), (r.returncode, r.stdout, r.stderr[-3000:])
+
+
+def test_free_flyer_mass_matrices_streamed_from_the_workspace_are_exact():
+    # Talos (free flyer, nv = 38): 11.5 KB per item, copied (streamed, once a spare serves the
+    # batch or into out=) straight from the CRBA workspace: the same bits as the single calls
+    from conftest import erd_urdf
+
+    talos = opspace.Robot.from_urdf(erd_urdf("talos"), floating_base=True)
+    n = n_for(9 << 20, (talos.nv, talos.nv))
+    Q = talos.random_configuration(seed=10, n=n)
+    out = np.full((n, talos.nv, talos.nv), np.nan)
+    talos.mass_matrix(Q, out=out)
+    for _ in range(2):
+        a = talos.mass_matrix(Q)
+        assert np.array_equal(a, out)
+        del a
+    for k in (0, 1, n // 2, n - 1):
+        single = talos.mass_matrix(Q[k])
+        assert np.array_equal(out[k], single) and np.array_equal(single, single.T)
