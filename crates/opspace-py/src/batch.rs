@@ -454,20 +454,23 @@ fn shape_text(d: &[usize]) -> String {
     }
 }
 
-/// A fresh uninitialised C-contiguous float64 array of shape `dims`; MemoryError
-/// (naming the shape) when its size overflows or it cannot be allocated.
-pub fn new_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let bytes = dims.iter().try_fold(8usize, |a, &d| a.checked_mul(d)).filter(|&b| b <= isize::MAX as usize);
-    if bytes.is_none() {
-        return Err(pyo3::exceptions::PyMemoryError::new_err(format!("an output of shape {} does not fit in memory", shape_text(dims))));
-    }
+/// The bytes of a float64 array of shape `dims`, None when they overflow (or exceed isize).
+fn bytes_of(dims: &[usize]) -> Option<usize> {
+    dims.iter().try_fold(8usize, |a, &d| a.checked_mul(d)).filter(|&b| b <= isize::MAX as usize)
+}
+
+/// A C-contiguous float64 ndarray of shape `dims` over `data` (null: numpy allocates it).
+///
+/// SAFETY: a non-null `data` holds at least the array's bytes, 16-byte aligned, and outlives it.
+unsafe fn new_array<'py>(py: Python<'py>, dims: &[usize], data: *mut f64) -> PyResult<Bound<'py, PyAny>> {
     assert!(dims.len() <= MAX_ARGS, "at most {MAX_ARGS} dimensions");
     let mut d = [0 as npy_intp; MAX_ARGS];
     for (x, &n) in d.iter_mut().zip(dims) {
         *x = n as npy_intp;
     }
-    // SAFETY: the numpy C API with a new reference to the float64 descriptor (the call steals it)
     let f = facts(py);
+    let flags = if data.is_null() { 0 } else { npyffi::NPY_ARRAY_CARRAY };
+    // SAFETY: the numpy C API with a new reference to the float64 descriptor (the call steals it)
     let ptr = unsafe {
         PY_ARRAY_API.PyArray_NewFromDescr(
             py,
@@ -476,12 +479,22 @@ pub fn new_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, P
             dims.len() as std::ffi::c_int,
             d.as_mut_ptr(),
             std::ptr::null_mut(),
-            std::ptr::null_mut(),
-            0,
+            data.cast(),
+            flags,
             std::ptr::null_mut(),
         )
     };
-    let a = unsafe { Bound::from_owned_ptr_or_err(py, ptr) }.map_err(|e| {
+    unsafe { Bound::from_owned_ptr_or_err(py, ptr) }
+}
+
+/// A fresh uninitialised C-contiguous float64 array of shape `dims`; MemoryError
+/// (naming the shape) when its size overflows or it cannot be allocated.
+pub fn new_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    if bytes_of(dims).is_none() {
+        return Err(pyo3::exceptions::PyMemoryError::new_err(format!("an output of shape {} does not fit in memory", shape_text(dims))));
+    }
+    // SAFETY: numpy allocates the data
+    let a = unsafe { new_array(py, dims, std::ptr::null_mut()) }.map_err(|e| {
         if e.is_instance_of::<pyo3::exceptions::PyMemoryError>(py) {
             pyo3::exceptions::PyMemoryError::new_err(format!("an output of shape {} does not fit in memory ({e})", shape_text(dims)))
         } else {
@@ -496,34 +509,15 @@ pub fn new_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, P
 /// [`BIG_BYTES`](crate::outbuf::BIG_BYTES) or more over a mapping of [`crate::outbuf`] (a spare
 /// one: true), smaller (or when no mapping can be made) numpy's ([`new_output`]: false).
 fn batch_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, bool)> {
-    let bytes = dims.iter().try_fold(8usize, |a, &d| a.checked_mul(d)).filter(|&b| b <= isize::MAX as usize);
-    let Some((m, resident)) = bytes.filter(|&b| b >= crate::outbuf::BIG_BYTES).and_then(crate::outbuf::take) else {
+    let Some((m, resident)) = bytes_of(dims).filter(|&b| b >= crate::outbuf::BIG_BYTES).and_then(crate::outbuf::take) else {
         return Ok((new_output(py, dims)?, false));
     };
     let data = m.ptr();
     // the array's base: the mapping goes back to `outbuf` when the array is freed
     let base = pyo3::types::PyCapsule::new_with_value_and_destructor(py, m, c"opspace batch output", |m, _| crate::outbuf::give_back(m))?;
-    let mut d = [0 as npy_intp; MAX_ARGS];
-    for (x, &n) in d.iter_mut().zip(dims) {
-        *x = n as npy_intp;
-    }
-    let f = facts(py);
-    // SAFETY: the numpy C API: a C-contiguous float64 array over the mapping (at least `bytes`,
-    // aligned to 2 MB), with a new reference to the float64 descriptor (the call steals it)
-    let ptr = unsafe {
-        PY_ARRAY_API.PyArray_NewFromDescr(
-            py,
-            f.array_type.as_ptr().cast(),
-            f.f64_descr.clone_ref(py).into_bound(py).into_dtype_ptr(),
-            dims.len() as std::ffi::c_int,
-            d.as_mut_ptr(),
-            std::ptr::null_mut(),
-            data.cast(),
-            npyffi::NPY_ARRAY_CARRAY,
-            std::ptr::null_mut(),
-        )
-    };
-    let a = unsafe { Bound::from_owned_ptr_or_err(py, ptr) }?;
+    // SAFETY: the mapping holds at least the array's bytes, aligned to 2 MB, and lives as long as
+    // `base`, which the array holds from here on
+    let a = unsafe { new_array(py, dims, data) }?;
     // SAFETY: a fresh array; the call steals the reference to `base` (also on failure)
     if unsafe { PY_ARRAY_API.PyArray_SetBaseObject(py, a.as_ptr().cast(), base.into_ptr()) } != 0 {
         return Err(PyErr::fetch(py));
