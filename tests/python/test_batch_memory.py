@@ -217,3 +217,16 @@ def test_free_flyer_mass_matrices_streamed_from_the_workspace_are_exact():
     for k in (0, 1, n // 2, n - 1):
         single = talos.mass_matrix(Q[k])
         assert np.array_equal(out[k], single) and np.array_equal(single, single.T)
+
+
+@linux
+def test_an_output_above_the_spare_limit_is_unmapped_when_dropped(panda):
+    # (257 MB of frame poses from one row read 2 million times in place: no input memory)
+    q = panda.neutral()
+    n = (257 << 20) // (16 * 8)
+    Q = np.lib.stride_tricks.as_strided(q, shape=(n, 7), strides=(0, 8))
+    before = _core._spare_output_bytes()
+    a = panda.frame_pose(Q, "ee")
+    assert np.array_equal(a[n - 1], panda.frame_pose(q, "ee"))
+    del a
+    assert _core._spare_output_bytes() <= before

@@ -29,8 +29,9 @@ use pyo3::prelude::*;
 pub const BIG_BYTES: usize = 4 << 20;
 /// How many freed mappings are kept for reuse.
 const SPARES: usize = 2;
-/// The largest mapping kept for reuse (larger ones are unmapped when their array is freed).
-const SPARE_MAX_BYTES: usize = 1 << 30;
+/// The largest mapping kept for reuse (larger ones are unmapped when their array is freed):
+/// with [`SPARES`], at most 512 MB kept, all of it the kernel's to take back (`MADV_FREE`).
+const SPARE_MAX_BYTES: usize = 256 << 20;
 /// Transparent huge page size (x86-64, aarch64 with 4 KB pages): mappings are aligned to it.
 const HUGE: usize = 2 << 20;
 
