@@ -33,7 +33,7 @@ def n_for(nbytes, shape):
 CASES = [
     ("mass_matrix", (), (7, 7), 5 << 20),  # mapped, ordinary stores
     ("mass_matrix", (), (7, 7), 9 << 20),  # mapped, streamed when a spare serves it
-    ("gravity", (), (7,), 9 << 20),  # odd item length: every other item is not 16-byte aligned
+    ("gravity", (), (7,), 9 << 20),  # (items under 1 KB: ordinary stores)
     ("jacobian", ("ee",), (6, 7), 9 << 20),
 ]
 
@@ -230,3 +230,24 @@ def test_an_output_above_the_spare_limit_is_unmapped_when_dropped(panda):
     assert np.array_equal(a[n - 1], panda.frame_pose(q, "ee"))
     del a
     assert _core._spare_output_bytes() <= before
+
+
+def test_streamed_items_of_an_odd_length_are_exact():
+    # a floating-base Panda: A is nv x nv with nv odd, items of 1 KB or more of an odd number of
+    # floats, so every other item starts off a 16-byte boundary (stream_copy's scalar head and
+    # tail): out= (streamed) and a spare-served fresh batch (streamed) equal the single calls
+    from conftest import erd_urdf
+
+    robot = opspace.Robot.from_urdf(erd_urdf("panda"), floating_base=True)
+    nv = robot.nv
+    assert nv % 2 == 1 and nv * nv * 8 >= 1024
+    n = n_for(9 << 20, (nv, nv))
+    Q = robot.random_configuration(seed=11, n=n)
+    out = np.full((n, nv, nv), np.nan)
+    robot.mass_matrix(Q, out=out)
+    for _ in range(2):
+        a = robot.mass_matrix(Q)
+        assert np.array_equal(a, out)
+        del a
+    for k in (0, 1, 2, n // 2, n - 2, n - 1):
+        assert np.array_equal(out[k], robot.mass_matrix(Q[k]))

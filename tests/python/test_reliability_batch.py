@@ -200,9 +200,9 @@ def test_whole_body_controller_pickles():
 
 @pytest.mark.parametrize("name, extra, shape", [("mass_matrix", (), (7, 7)), ("gravity", (), (7,))])
 def test_a_large_out_is_the_same_numbers(panda, name, extra, shape):
-    """A batch `out=` of 8 MB or more is written with non-temporal stores (batch.rs,
-    stream_copy), its items of an odd number of floats alternately 16-byte aligned or not:
-    the same numbers, bit for bit, as the fresh batch and as the single calls."""
+    """A batch `out=` of 8 MB or more (of small items: ordinary stores; items of 1 KB or more
+    are streamed, test_batch_memory.py): the same numbers, bit for bit, as the fresh batch and
+    as the single calls."""
     n = (8 << 20) // (8 * int(np.prod(shape))) + 3
     Q = panda.random_configuration(seed=6, n=n)
     f = getattr(panda, name)

@@ -10,7 +10,7 @@
 //! * outputs are fresh uninitialised numpy arrays (every kernel writes all its output,
 //!   so each entry is written exactly once; a batch's of 4 MB or more over a mapping of
 //!   [`crate::outbuf`], which keeps a bounded spare of dropped ones) or the caller's `out=`
-//!   array; those whose pages are already there and of 8 MB or more are written with
+//!   array; those whose pages are already there, of 8 MB or more and items of 1 KB or more, are written with
 //!   non-temporal stores; their sizes
 //!   are computed with checked arithmetic and an allocation that fails is a MemoryError;
 //!   a single call's output is the array of an earlier result that its caller dropped when
@@ -556,6 +556,12 @@ const STREAMING: bool = cfg!(target_arch = "x86_64");
 /// The smallest batch output (bytes) that is streamed: twice this core's L2 (a smaller one
 /// stays in the caches, where ordinary stores are cheaper).
 const STREAM_MIN_BYTES: usize = 8 << 20;
+/// The smallest item (bytes) of an output that is streamed. An item's first and last cache lines
+/// are shared with its neighbours, written one item (hundreds of ns) apart: streamed, each is two
+/// partial-line writes to memory. Measured (CPU per state, order rotated): Panda mass matrices
+/// (392 B) streamed 900–960 ns against 580–730 with ordinary stores, at 3.9 MB and at 15.7 MB;
+/// Panda Jacobians (432 B) 240–260 against 260–280; Talos Jacobians (1.8 KB) 415 against 680.
+const STREAM_MIN_ITEM_BYTES: usize = 1024;
 
 /// Copies `src` to `dst` with non-temporal stores where `dst` is 16-byte aligned (the ends
 /// with ordinary stores); the same numbers, bit for bit.
@@ -700,7 +706,7 @@ where
             None => batch_output(py, dims)?,
         };
         let item: usize = s.iter().product();
-        stream[i] = STREAMING && resident && item.saturating_mul(n).saturating_mul(8) >= STREAM_MIN_BYTES;
+        stream[i] = STREAMING && resident && item * 8 >= STREAM_MIN_ITEM_BYTES && item.saturating_mul(n).saturating_mul(8) >= STREAM_MIN_BYTES;
         ptrs[i] = OutView(a.data(), item);
         outs.push(a);
     }
