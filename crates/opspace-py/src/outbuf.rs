@@ -1,10 +1,10 @@
-//! The memory of large fresh batch outputs (Linux): mapped by the bindings, with one spare.
+//! The memory of large fresh batch outputs (Linux): mapped by the bindings, with at most two spares.
 //!
-//! A batch's fresh output of at least [`BIG_BYTES`] (10 000 Talos mass matrices: 115 MB) is
-//! above glibc's largest mmap threshold (32 MB), so numpy's `malloc` maps it fresh and `free`
-//! unmaps it: every batch paid the kernel's zeroing of every page on first touch (measured:
-//! 2.9 µs of system time per Talos state, more than the CRBA, and with numpy's transparent huge
-//! pages under `defrag=madvise` stalls of up to 0.3 s in compaction). Here the output is a
+//! numpy asks huge pages for an array of 4 MB or more, and one above glibc's largest mmap
+//! threshold (32 MB; 10 000 Talos mass matrices: 115 MB) is mapped fresh by `malloc` and
+//! unmapped by `free`: every batch paid the kernel's zeroing of every page on first touch
+//! (measured: 2.0–2.9 µs of system time per Talos state, more than the CRBA), and under
+//! `defrag=madvise` stalls in compaction (10 ms in a 4.3 MB batch, up to 0.3 s). Here the output is a
 //! numpy array over an anonymous mapping of ours (2 MB aligned, `MADV_HUGEPAGE` as numpy asks),
 //! whose base object gives the mapping back when the array is freed:
 //!
@@ -23,9 +23,7 @@
 use pyo3::prelude::*;
 
 /// The smallest fresh batch output (bytes) that is mapped here: numpy's threshold for asking for
-/// huge pages (smaller ones are numpy's, which glibc's heap serves from memory it keeps; larger
-/// ones numpy asks huge pages for, whose first touch may stall in the kernel's compaction:
-/// measured, 10 ms of system time in a 4.3 MB batch of Panda Jacobians).
+/// huge pages (smaller ones are numpy's, which glibc's heap serves from memory it keeps).
 pub const BIG_BYTES: usize = 4 << 20;
 /// How many freed mappings are kept for reuse.
 const SPARES: usize = 2;
