@@ -8,7 +8,10 @@
 //! * inputs are read in place (no copy of what numpy holds): an item whose numbers are
 //!   not contiguous (a Fortran-order or strided array) is gathered into a small buffer;
 //! * outputs are fresh uninitialised numpy arrays (every kernel writes all its output,
-//!   so each entry is written exactly once) or the caller's `out=` array; their sizes
+//!   so each entry is written exactly once; a batch's of 4 MB or more over a mapping of
+//!   [`crate::outbuf`], which keeps a bounded spare of dropped ones) or the caller's `out=`
+//!   array; those whose pages are already there, of 8 MB or more and items of 1 KB or more, are written with
+//!   non-temporal stores; their sizes
 //!   are computed with checked arithmetic and an allocation that fails is a MemoryError;
 //!   a single call's output is the array of an earlier result that its caller dropped when
 //!   there is one of its shape ([`OutputCache`]: nobody can see the difference);
@@ -451,20 +454,23 @@ fn shape_text(d: &[usize]) -> String {
     }
 }
 
-/// A fresh uninitialised C-contiguous float64 array of shape `dims`; MemoryError
-/// (naming the shape) when its size overflows or it cannot be allocated.
-pub fn new_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let bytes = dims.iter().try_fold(8usize, |a, &d| a.checked_mul(d)).filter(|&b| b <= isize::MAX as usize);
-    if bytes.is_none() {
-        return Err(pyo3::exceptions::PyMemoryError::new_err(format!("an output of shape {} does not fit in memory", shape_text(dims))));
-    }
+/// The bytes of a float64 array of shape `dims`, None when they overflow (or exceed isize).
+fn bytes_of(dims: &[usize]) -> Option<usize> {
+    dims.iter().try_fold(8usize, |a, &d| a.checked_mul(d)).filter(|&b| b <= isize::MAX as usize)
+}
+
+/// A C-contiguous float64 ndarray of shape `dims` over `data` (null: numpy allocates it).
+///
+/// SAFETY: a non-null `data` holds at least the array's bytes, 16-byte aligned, and outlives it.
+unsafe fn new_array<'py>(py: Python<'py>, dims: &[usize], data: *mut f64) -> PyResult<Bound<'py, PyAny>> {
     assert!(dims.len() <= MAX_ARGS, "at most {MAX_ARGS} dimensions");
     let mut d = [0 as npy_intp; MAX_ARGS];
     for (x, &n) in d.iter_mut().zip(dims) {
         *x = n as npy_intp;
     }
-    // SAFETY: the numpy C API with a new reference to the float64 descriptor (the call steals it)
     let f = facts(py);
+    let flags = if data.is_null() { 0 } else { npyffi::NPY_ARRAY_CARRAY };
+    // SAFETY: the numpy C API with a new reference to the float64 descriptor (the call steals it)
     let ptr = unsafe {
         PY_ARRAY_API.PyArray_NewFromDescr(
             py,
@@ -473,12 +479,22 @@ pub fn new_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, P
             dims.len() as std::ffi::c_int,
             d.as_mut_ptr(),
             std::ptr::null_mut(),
-            std::ptr::null_mut(),
-            0,
+            data.cast(),
+            flags,
             std::ptr::null_mut(),
         )
     };
-    let a = unsafe { Bound::from_owned_ptr_or_err(py, ptr) }.map_err(|e| {
+    unsafe { Bound::from_owned_ptr_or_err(py, ptr) }
+}
+
+/// A fresh uninitialised C-contiguous float64 array of shape `dims`; MemoryError
+/// (naming the shape) when its size overflows or it cannot be allocated.
+pub fn new_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    if bytes_of(dims).is_none() {
+        return Err(pyo3::exceptions::PyMemoryError::new_err(format!("an output of shape {} does not fit in memory", shape_text(dims))));
+    }
+    // SAFETY: numpy allocates the data
+    let a = unsafe { new_array(py, dims, std::ptr::null_mut()) }.map_err(|e| {
         if e.is_instance_of::<pyo3::exceptions::PyMemoryError>(py) {
             pyo3::exceptions::PyMemoryError::new_err(format!("an output of shape {} does not fit in memory ({e})", shape_text(dims)))
         } else {
@@ -487,6 +503,27 @@ pub fn new_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, P
     })?;
     // SAFETY: PyArray_NewFromDescr made a float64 ndarray
     Ok(unsafe { a.cast_into_unchecked() })
+}
+
+/// A fresh output of a batch, of shape `dims`, and whether its pages may already be there: of
+/// [`BIG_BYTES`](crate::outbuf::BIG_BYTES) or more over a mapping of [`crate::outbuf`] (a spare
+/// one: true), smaller (or when no mapping can be made) numpy's ([`new_output`]: false).
+fn batch_output<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, bool)> {
+    let Some((m, resident)) = bytes_of(dims).filter(|&b| b >= crate::outbuf::BIG_BYTES).and_then(crate::outbuf::take) else {
+        return Ok((new_output(py, dims)?, false));
+    };
+    let data = m.ptr();
+    // the array's base: the mapping goes back to `outbuf` when the array is freed
+    let base = pyo3::types::PyCapsule::new_with_value_and_destructor(py, m, c"opspace batch output", |m, _| crate::outbuf::give_back(m))?;
+    // SAFETY: the mapping holds at least the array's bytes, aligned to 2 MB, and lives as long as
+    // `base`, which the array holds from here on
+    let a = unsafe { new_array(py, dims, data) }?;
+    // SAFETY: a fresh array; the call steals the reference to `base` (also on failure)
+    if unsafe { PY_ARRAY_API.PyArray_SetBaseObject(py, a.as_ptr().cast(), base.into_ptr()) } != 0 {
+        return Err(PyErr::fetch(py));
+    }
+    // SAFETY: PyArray_NewFromDescr made a float64 ndarray
+    Ok((unsafe { a.cast_into_unchecked() }, resident))
 }
 
 /// The caller's `out=` array for an output of shape `dims`: a writeable, aligned,
@@ -519,6 +556,12 @@ const STREAMING: bool = cfg!(target_arch = "x86_64");
 /// The smallest batch output (bytes) that is streamed: twice this core's L2 (a smaller one
 /// stays in the caches, where ordinary stores are cheaper).
 const STREAM_MIN_BYTES: usize = 8 << 20;
+/// The smallest item (bytes) of an output that is streamed. An item's first and last cache lines
+/// are shared with its neighbours, written one item (hundreds of ns) apart: streamed, each is two
+/// partial-line writes to memory. Measured (CPU per state, order rotated): Panda mass matrices
+/// (392 B) streamed 900–960 ns against 580–730 with ordinary stores, at 3.9 MB and at 15.7 MB;
+/// Panda Jacobians (432 B) 240–260 against 260–280; Talos Jacobians (1.8 KB) 415 against 680.
+const STREAM_MIN_ITEM_BYTES: usize = 1024;
 
 /// Copies `src` to `dst` with non-temporal stores where `dst` is 16-byte aligned (the ends
 /// with ordinary stores); the same numbers, bit for bit.
@@ -600,13 +643,57 @@ pub fn run_multi_with<'py, X, F>(
 where
     F: Fn(&Model, &mut Data, &mut X, &[&[f64]], &mut [&mut [f64]]) -> opspace::Result<()> + Sync,
 {
+    match prepared.batch {
+        None => run_one(py, robot, prepared, out_shapes, out, new_extra, f),
+        Some(n) => run_batch(py, robot, prepared, n, out_shapes, out, new_extra, false, |m, d, x, i, o| f(m, d, x, i, o).map(|()| None)),
+    }
+}
+
+/// [`run`] for a kernel whose result is a slice of its workspace (A, b, g): `f` returns it and
+/// the runner copies it into the output (a streamed output straight from the workspace, with
+/// no staging copy: for the Talos mass matrix 11.5 KB per item).
+pub fn run_copied<'py, F>(py: Python<'py>, robot: &Snap<'_>, prepared: &Prepared<'py>, out_shape: &[usize], out: Option<&Bound<'py, PyAny>>, f: F) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+where
+    F: for<'d> Fn(&Model, &'d mut Data, &[&[f64]]) -> opspace::Result<&'d [f64]> + Sync,
+{
+    let mut v = match prepared.batch {
+        None => run_one(py, robot, prepared, &[out_shape], out, || (), |m, d, _, i, o| {
+            o[0].copy_from_slice(f(m, d, i)?);
+            Ok(())
+        })?,
+        Some(n) => run_batch(py, robot, prepared, n, &[out_shape], out, || (), true, |m, d, _, i, _| f(m, d, i).map(Some))?,
+    };
+    Ok(v.pop().expect("one output"))
+}
+
+/// The batch of [`run_multi_with`] (n items). `copied`: `f` writes nothing and returns the
+/// numbers of the single output (Some), which are copied (or streamed) into it here.
+#[allow(clippy::too_many_arguments)]
+fn run_batch<'py, X, F>(
+    py: Python<'py>,
+    robot: &Snap<'_>,
+    prepared: &Prepared<'py>,
+    n: usize,
+    out_shapes: &[&[usize]],
+    out: Option<&Bound<'py, PyAny>>,
+    new_extra: impl Fn() -> X + Sync,
+    copied: bool,
+    f: F,
+) -> PyResult<Outputs<'py>>
+where
+    F: for<'d> Fn(&Model, &'d mut Data, &mut X, &[&[f64]], &mut [&mut [f64]]) -> opspace::Result<Option<&'d [f64]>> + Sync,
+{
     let (nin, nout) = (prepared.arrays.len(), out_shapes.len());
     assert!(nout <= MAX_ARGS && nin <= MAX_ARGS, "at most {MAX_ARGS} inputs and outputs");
-    let Some(n) = prepared.batch else {
-        return run_one(py, robot, prepared, out_shapes, out, new_extra, f);
-    };
+    assert!(!copied || nout == 1, "a copied result is one output");
     // fixed-size arrays, not vectors: the batch's bookkeeping allocates nothing per item
     let (ins, mut ptrs) = (views(prepared), [OutView(std::ptr::null_mut(), 0); MAX_ARGS]);
+    // which outputs are written with non-temporal stores, each item through a staging buffer:
+    // a large one whose pages are already there (the caller's `out=`, a spare mapping): no
+    // read of its lines from memory before they are written, half the memory traffic. (Not
+    // pages that are new: the kernel zeroes them through the cache on first touch, where
+    // ordinary stores find them; measured, streaming made the fresh Talos A batch slower.)
+    let mut stream = [false; MAX_ARGS];
     let mut outs = Outputs::new();
     for (i, s) in out_shapes.iter().enumerate() {
         let mut dims = [0usize; MAX_ARGS];
@@ -614,46 +701,56 @@ where
         dims[0] = n;
         dims[1..1 + s.len()].copy_from_slice(s);
         let dims = &dims[..1 + s.len()];
-        let a = match out.filter(|o| i == 0 && !o.is_none()) {
-            Some(o) => out_arg(o, dims, prepared)?,
-            None => new_output(py, dims)?,
+        let (a, resident) = match out.filter(|o| i == 0 && !o.is_none()) {
+            Some(o) => (out_arg(o, dims, prepared)?, true),
+            None => batch_output(py, dims)?,
         };
-        ptrs[i] = OutView(a.data(), s.iter().product());
+        let item: usize = s.iter().product();
+        stream[i] = STREAMING && resident && item * 8 >= STREAM_MIN_ITEM_BYTES && item.saturating_mul(n).saturating_mul(8) >= STREAM_MIN_BYTES;
+        ptrs[i] = OutView(a.data(), item);
         outs.push(a);
     }
     let model = &robot.model;
-    // a large `out=` is written with non-temporal stores (no read of its lines from memory
-    // before they are written: half the memory traffic), each item through a staging buffer.
-    // (Not a fresh output: the kernel has just zeroed its pages through the cache, where
-    // ordinary stores find them; measured, streaming made the fresh Talos A batch slower.)
-    let item_len: usize = ptrs[..nout].iter().map(|p| p.1).sum();
-    let given = out.is_some_and(|o| !o.is_none());
-    let stream = STREAMING && given && item_len.saturating_mul(n).saturating_mul(8) >= STREAM_MIN_BYTES;
+    let stage_len: usize = if copied { 0 } else { ptrs[..nout].iter().zip(&stream).filter(|(_, s)| **s).map(|(p, _)| p.1).sum() };
     // gather buffers (they allocate only for an input whose items are not contiguous), the staging buffer
-    let scratch = || -> ([Vec<f64>; MAX_ARGS], Vec<f64>, X) { (std::array::from_fn(|_| Vec::new()), vec![0.0; if stream { item_len } else { 0 }], new_extra()) };
+    let scratch = || -> ([Vec<f64>; MAX_ARGS], Vec<f64>, X) { (std::array::from_fn(|_| Vec::new()), vec![0.0; stage_len], new_extra()) };
     let item = |d: &mut Data, (bufs, stage, x): &mut ([Vec<f64>; MAX_ARGS], Vec<f64>, X), k: usize| {
         // SAFETY: k < the batch; the inputs live until the call returns
         let in_sl = unsafe { item_inputs(&ins[..nin], bufs, k) };
         let mut out_sl: [&mut [f64]; MAX_ARGS] = Default::default();
-        if stream {
-            let mut rest = &mut stage[..];
-            for (slot, p) in out_sl.iter_mut().zip(&ptrs[..nout]) {
-                let (a, b) = std::mem::take(&mut rest).split_at_mut(p.1);
-                *slot = a;
-                rest = b;
-            }
-            f(model, d, x, &in_sl[..nin], &mut out_sl[..nout])?;
-            for (o, p) in out_sl[..nout].iter().zip(&ptrs[..nout]) {
-                // SAFETY: item k writes only its own disjoint range of each output
-                unsafe { stream_copy(p.0.add(k * p.1), o) };
+        if copied {
+            let src = f(model, d, x, &in_sl[..nin], &mut [])?.expect("a copied result");
+            let p = ptrs[0];
+            assert!(src.len() == p.1, "a result of {} numbers for an output of {}", src.len(), p.1);
+            // SAFETY: item k writes only its own disjoint range of the output
+            unsafe {
+                if stream[0] {
+                    stream_copy(p.0.add(k * p.1), src)
+                } else {
+                    std::ptr::copy_nonoverlapping(src.as_ptr(), p.0.add(k * p.1), p.1)
+                }
             }
             return Ok(());
         }
-        for (slot, p) in out_sl.iter_mut().zip(&ptrs[..nout]) {
-            // SAFETY: item k writes only its own disjoint range of each output
-            *slot = unsafe { std::slice::from_raw_parts_mut(p.0.add(k * p.1), p.1) };
+        let mut rest = &mut stage[..];
+        for ((slot, p), &st) in out_sl.iter_mut().zip(&ptrs[..nout]).zip(&stream) {
+            if st {
+                let (a, b) = std::mem::take(&mut rest).split_at_mut(p.1);
+                *slot = a;
+                rest = b;
+            } else {
+                // SAFETY: item k writes only its own disjoint range of each output
+                *slot = unsafe { std::slice::from_raw_parts_mut(p.0.add(k * p.1), p.1) };
+            }
         }
-        f(model, d, x, &in_sl[..nin], &mut out_sl[..nout])
+        f(model, d, x, &in_sl[..nin], &mut out_sl[..nout])?;
+        if stage_len > 0 {
+            for ((o, p), _) in out_sl[..nout].iter().zip(&ptrs[..nout]).zip(&stream).filter(|(_, s)| **s) {
+                // SAFETY: item k writes only its own disjoint range of each output
+                unsafe { stream_copy(p.0.add(k * p.1), o) };
+            }
+        }
+        Ok(())
     };
     batch_map(py, model, n, scratch, item)?;
     Ok(outs)
