@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector};
 use regular::{regular_factor, regular_factor_fixed};
 #[cfg(test)]
-use regular::spectral_radius_bound;
+use regular::{spectral_radius_bound, squared_spectral_bound};
 
 /// The regular case: the proof that no treatment engages, and the factor of C.
 #[path = "spd_regular.rs"]
@@ -195,7 +195,8 @@ fn unit_scales(diag: &[f64], groups: &[u8], scale: &mut DVector<f64>) {
 /// task the higher ones leave no room for is singular even when it has one row.
 /// When one factorization of C shifted by its bounded spectrum proves that every ratio is at
 /// or above `t.engages_below()` ([`no_ratio_below`](regular::no_ratio_below)), the result is the plain C⁻¹ (from the
-/// Cholesky factor of C), unchanged. Otherwise C = Σ μ_i w_i w_iᵀ (Jacobi) and
+/// Cholesky factor of C), unchanged. Otherwise C = Σ μ_i w_i w_iᵀ (tridiagonal QL for m = 6
+/// and 3, Jacobi otherwise; see [`super::eigen`]) and
 /// `out` = S (Σ f(μ_i) w_i w_iᵀ) S with f from the treatment; a zero group gets nothing.
 /// Writes `out`, the workspace and its directions. Allocates nothing.
 /// Errors: invalid parameters, shapes.
@@ -332,7 +333,13 @@ fn report_regular(ws: &mut SpdTreatmentWork) -> SpdTreatmentReport {
 fn treat_by_eigen(t: SpdTreatment, ws: &mut SpdTreatmentWork, out: &mut DMatrix<f64>) -> Result<SpdTreatmentReport> {
     let m = ws.c.nrows();
     let SpdTreatmentWork { scale, c, vectors, values, order, directions, ratios, weights } = ws;
-    super::eigen::jacobi_eigen(c, vectors, values); // C is not needed afterwards
+    // 6-D and 3-D tasks: tridiagonal QL on stack arrays (a third of Jacobi's work, as accurate
+    // relative to ‖C‖); other sizes: Jacobi (which destroys C, not needed afterwards)
+    match m {
+        6 => super::eigen::tridiagonal_ql_eigen::<6>(c.as_slice(), vectors.as_mut_slice(), values.as_mut_slice()),
+        3 => super::eigen::tridiagonal_ql_eigen::<3>(c.as_slice(), vectors.as_mut_slice(), values.as_mut_slice()),
+        _ => super::eigen::jacobi_eigen(c, vectors, values),
+    }
     let mu_max = values.iter().copied().fold(0.0f64, f64::max);
     let unit = mu_max.max(1.0);
     let ratio = |mu: f64| (mu / unit).max(0.0);
@@ -500,6 +507,41 @@ mod tests {
             let rho = d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let b = spectral_radius_bound(x.as_slice(), 6);
             assert!(b >= rho * (1.0 - 1e-12) && b <= rho * 6f64.sqrt() * (1.0 + 1e-12), "bound {b} for ρ {rho}");
+            let b2 = squared_spectral_bound(x.as_slice(), 6);
+            assert!(b2 >= rho * (1.0 - 1e-12) && b2 <= rho * 6f64.sqrt().sqrt() * (1.0 + 1e-12), "bound {b2} for ρ {rho}");
+        }
+    }
+
+    #[test]
+    fn the_second_bound_proves_what_the_first_misses() {
+        let mut rng = Rng::new(14);
+        for t in TREATMENTS {
+            let tau = t.engages_below();
+            let mut proved = 0;
+            for case in 0..40 {
+                // two or three comparable large eigenvalues: ‖C‖_F and ‖C‖_∞ are well above μ_max,
+                // (Σ μ⁴)^{1/4} is not; every ratio at 1.15 to 1.4 τ
+                let above = 1.15 + 0.25 * (case as f64 / 40.0);
+                let d = [2.4, 1.8 + 0.6 * rng.uniform(), 1.0 + 0.5 * rng.uniform(), 0.6, 0.3 * rng.uniform() + 0.1, above * tau * 2.4];
+                let m = with_spectrum(&mut rng, &d) * 3.0;
+                let c = &m * (6.0 / m.trace()); // C (one group: S M S = M / mean of its diagonal)
+                let (rho, first, second) = (2.4 * 6.0 / d.iter().sum::<f64>(), spectral_radius_bound(c.as_slice(), 6), squared_spectral_bound(c.as_slice(), 6));
+                if first * 1.02 < above * rho || second * 1.02 >= above * rho {
+                    continue; // (the first bound proves it, or neither does: the other tests)
+                }
+                proved += 1;
+                let mut ws = SpdTreatmentWork::new(6);
+                let mut out = DMatrix::zeros(6, 6);
+                let r = treated_spd_inverse(&m, None, &[], t, &mut ws, &mut out).unwrap();
+                assert_eq!(r, SpdTreatmentReport::default(), "{t:?} case {case}: not proved regular");
+                let plain = m.clone().try_inverse().unwrap();
+                assert!((&out - &plain).abs().max() < 1e-10 * plain.abs().max());
+                // the eigen path on the same C treats nothing and gives the same inverse
+                let (full, rf) = full_path(t, &mut ws);
+                assert!(!rf.applied && rf.min_ratio.unwrap() >= tau, "{t:?} case {case}: {rf:?}");
+                assert!((&out - &full).abs().max() < 1e-10 * full.abs().max());
+            }
+            assert!(proved > 20, "{t:?}: the second bound proved only {proved} of 40 the first misses");
         }
     }
 }
