@@ -337,6 +337,29 @@ fn bad_inputs_give_specific_errors() {
 }
 
 #[test]
+fn a_non_finite_task_jacobian_entry_is_named_wherever_it_is() {
+    // (the finiteness check sums in four lanes and a remainder: every position, every kind)
+    let model = arm7(5);
+    let q = model.neutral();
+    let mut f = Ltdl::new(&model);
+    f.factorize(&mass_matrix_explicit(&model, &q)).unwrap();
+    let (z6, z7) = ([0.0; 6], [0.0; 7]);
+    let mut out = TaskDynamics::new(6, 7);
+    let j0 = jacobian(&model, &q, "ee");
+    assert!(osd::task_dynamics(&f.view(), &j0, &z6, &z7, &z7, Regularization::None, &mut out).is_ok());
+    for index in 0..42 {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut j = j0.clone();
+            j[index] = bad;
+            match osd::task_dynamics(&f.view(), &j, &z6, &z7, &z7, Regularization::None, &mut out) {
+                Err(Error::NonFinite { index: i, .. }) => assert_eq!(i, index),
+                other => panic!("J[{index}] = {bad}: {other:?}"),
+            }
+        }
+    }
+}
+
+#[test]
 fn model_task_dynamics_uses_the_models_own_a_b_g() {
     // against the dense reference with A from the explicit form, b and g from RNEA
     let model = models::load("panda").unwrap();

@@ -201,11 +201,11 @@ pub fn tridiagonal_ql_eigen<const N: usize>(a_in: &[f64], v_out: &mut [f64], w: 
     // 2^(−e) with 2^e ≤ big < 2^(e+1): exact, and in range for every finite big
     let e = big.log2().floor() as i32;
     let (down, up) = (2f64.powi(-e), 2f64.powi(e));
-    // v[i][j]: row i, column j
+    // v[j][i]: row i, column j
     let mut v = [[0.0f64; N]; N];
     for j in 0..N {
         for i in 0..N {
-            v[i][j] = a_in[j * N + i] * down;
+            v[j][i] = a_in[j * N + i] * down;
         }
     }
     let (mut d, mut e) = ([0.0f64; N], [0.0f64; N]);
@@ -214,7 +214,7 @@ pub fn tridiagonal_ql_eigen<const N: usize>(a_in: &[f64], v_out: &mut [f64], w: 
     for k in 0..N {
         w[k] = d[k] * up;
         for i in 0..N {
-            v_out[k * N + i] = v[i][k];
+            v_out[k * N + i] = v[k][i];
         }
     }
 }
@@ -235,7 +235,7 @@ fn pythag(p: f64, q: f64) -> f64 {
 fn tred2<const N: usize>(v: &mut [[f64; N]; N], d: &mut [f64; N], e: &mut [f64; N]) {
     let n = N;
     for j in 0..n {
-        d[j] = v[n - 1][j];
+        d[j] = v[j][n - 1];
     }
     for i in (1..n).rev() {
         // scale to avoid under/overflow
@@ -247,9 +247,9 @@ fn tred2<const N: usize>(v: &mut [[f64; N]; N], d: &mut [f64; N], e: &mut [f64; 
         if scale == 0.0 {
             e[i] = d[i - 1];
             for j in 0..i {
-                d[j] = v[i - 1][j];
-                v[i][j] = 0.0;
+                d[j] = v[j][i - 1];
                 v[j][i] = 0.0;
+                v[i][j] = 0.0;
             }
         } else {
             // the Householder vector
@@ -271,11 +271,11 @@ fn tred2<const N: usize>(v: &mut [[f64; N]; N], d: &mut [f64; N], e: &mut [f64; 
             // apply the similarity transformation to the remaining columns
             for j in 0..i {
                 f = d[j];
-                v[j][i] = f;
+                v[i][j] = f;
                 g = e[j] + v[j][j] * f;
                 for k in j + 1..i {
-                    g += v[k][j] * d[k];
-                    e[k] += v[k][j] * f;
+                    g += v[j][k] * d[k];
+                    e[k] += v[j][k] * f;
                 }
                 e[j] = g;
             }
@@ -292,40 +292,40 @@ fn tred2<const N: usize>(v: &mut [[f64; N]; N], d: &mut [f64; N], e: &mut [f64; 
                 f = d[j];
                 g = e[j];
                 for k in j..i {
-                    v[k][j] -= f * e[k] + g * d[k];
+                    v[j][k] -= f * e[k] + g * d[k];
                 }
-                d[j] = v[i - 1][j];
-                v[i][j] = 0.0;
+                d[j] = v[j][i - 1];
+                v[j][i] = 0.0;
             }
         }
         d[i] = h;
     }
     // accumulate the transformations
     for i in 0..n - 1 {
-        v[n - 1][i] = v[i][i];
+        v[i][n - 1] = v[i][i];
         v[i][i] = 1.0;
         let h = d[i + 1];
         if h != 0.0 {
             for k in 0..=i {
-                d[k] = v[k][i + 1] / h;
+                d[k] = v[i + 1][k] / h;
             }
             for j in 0..=i {
                 let mut g = 0.0;
                 for k in 0..=i {
-                    g += v[k][i + 1] * v[k][j];
+                    g += v[i + 1][k] * v[j][k];
                 }
                 for k in 0..=i {
-                    v[k][j] -= g * d[k];
+                    v[j][k] -= g * d[k];
                 }
             }
         }
         for k in 0..=i {
-            v[k][i + 1] = 0.0;
+            v[i + 1][k] = 0.0;
         }
     }
     for j in 0..n {
-        d[j] = v[n - 1][j];
-        v[n - 1][j] = 0.0;
+        d[j] = v[j][n - 1];
+        v[j][n - 1] = 0.0;
     }
     v[n - 1][n - 1] = 1.0;
     e[0] = 0.0;
@@ -389,10 +389,12 @@ fn tql2<const N: usize>(v: &mut [[f64; N]; N], d: &mut [f64; N], e: &mut [f64; N
                     p = c * d[i] - s * g;
                     d[i + 1] = h + s * (c * g + s * d[i]);
                     // accumulate the rotation
-                    for row in v.iter_mut() {
-                        let h = row[i + 1];
-                        row[i + 1] = s * row[i] + c * h;
-                        row[i] = c * row[i] - s * h;
+                    let (lo, hi) = v.split_at_mut(i + 1);
+                    let (vi, vj) = (&mut lo[i], &mut hi[0]);
+                    for (x, y) in vi.iter_mut().zip(vj.iter_mut()) {
+                        let h = *y;
+                        *y = s * *x + c * h;
+                        *x = c * *x - s * h;
                     }
                 }
                 p = -s * s2 * c3 * el1 * e[l] / dl1;

@@ -243,10 +243,19 @@ pub(crate) fn check_task<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, j: &Matrix
         ));
     }
     // (x · 0 is 0 for finite x, NaN otherwise: one pass without branches, on the slice when
-    // the storage is contiguous, the usual case)
+    // the storage is contiguous, the usual case, in four independent sums: one chain of 6 nv
+    // dependent additions would take longer than the Λ⁻¹ it guards)
     let s: f64 = if j.data.is_contiguous() {
         // SAFETY: a contiguous storage holds exactly nrows · ncols entries
-        unsafe { j.data.as_slice_unchecked() }.iter().map(|x| x * 0.0).sum()
+        let x = unsafe { j.data.as_slice_unchecked() };
+        let mut acc = [0.0f64; 4];
+        let mut quads = x.chunks_exact(4);
+        for c in &mut quads {
+            for (a, v) in acc.iter_mut().zip(c) {
+                *a += v * 0.0;
+            }
+        }
+        quads.remainder().iter().fold(acc[0] + acc[1] + acc[2] + acc[3], |a, v| a + v * 0.0)
     } else {
         j.iter().map(|x| x * 0.0).sum()
     };
