@@ -150,8 +150,16 @@ fn unit_scales(diag: &[f64], groups: &[u8], scale: &mut DVector<f64>) {
         let mean = sum / count;
         if mean > ZERO_DIAGONAL * dmax && mean > 0.0 { 1.0 / mean.sqrt() } else { 0.0 }
     };
-    // the usual layout, each group one run of rows in increasing order (a frame task: linear
-    // rows, then angular): one pass, the same sums in the same order as below
+    // a frame task's layout, [0, 0, 0, 1, 1, 1] (linear rows, then angular): the two sums
+    // of the general case below, in the same order
+    if m == 6 && groups.len() >= 6 && groups[..6] == [0, 0, 0, 1, 1, 1] {
+        let (a, b) = (scale_of(diag[0] + diag[1] + diag[2], 3.0), scale_of(diag[3] + diag[4] + diag[5], 3.0));
+        scale[..3].fill(a);
+        scale[3..6].fill(b);
+        return;
+    }
+    // the usual layout, each group one run of rows in increasing order: one pass, the same
+    // sums in the same order as below
     if (1..m).all(|i| group(i - 1) <= group(i)) {
         let mut start = 0;
         while start < m {
@@ -340,6 +348,34 @@ fn treat_by_eigen(t: SpdTreatment, ws: &mut SpdTreatmentWork, out: &mut DMatrix<
         3 => super::eigen::tridiagonal_ql_eigen::<3>(c.as_slice(), vectors.as_mut_slice(), values.as_mut_slice()),
         _ => super::eigen::jacobi_eigen(c, vectors, values),
     }
+    let (s, v, values) = (scale.as_slice(), vectors.as_slice(), values.as_slice());
+    let (d, r, w) = (directions.as_mut_slice(), ratios.as_mut_slice(), weights.as_mut_slice());
+    // (the same kernel with m known for the 6-D and 3-D tasks: unrolled, no bounds checks)
+    Ok(match m {
+        6 => assemble(t, 6, s, values, v, order, d, r, w, out.as_mut_slice()),
+        3 => assemble(t, 3, s, values, v, order, d, r, w, out.as_mut_slice()),
+        _ => assemble(t, m, s, values, v, order, d, r, w, out.as_mut_slice()),
+    })
+}
+
+/// The rest of [`treat_by_eigen`] from the eigen-decomposition C = V diag(values) Vᵀ: the
+/// treated inverse into `o` (m × m), the directions by increasing ratio, their ratios and
+/// weights, and the report.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn assemble(
+    t: SpdTreatment,
+    m: usize,
+    s: &[f64],
+    values: &[f64],
+    v: &[f64],
+    order: &mut [usize],
+    d: &mut [f64],
+    ratios: &mut [f64],
+    weights: &mut [f64],
+    o: &mut [f64],
+) -> SpdTreatmentReport {
+    let (s, values, v, order, d, ratios, weights, o) = (&s[..m], &values[..m], &v[..m * m], &mut order[..m], &mut d[..m * m], &mut ratios[..m], &mut weights[..m], &mut o[..m * m]);
     let mu_max = values.iter().copied().fold(0.0f64, f64::max);
     let unit = mu_max.max(1.0);
     let ratio = |mu: f64| (mu / unit).max(0.0);
@@ -358,7 +394,6 @@ fn treat_by_eigen(t: SpdTreatment, ws: &mut SpdTreatmentWork, out: &mut DMatrix<
     let weight = |mu: f64| (mu.max(0.0) * inverse(mu)).min(1.0);
     let mut report = SpdTreatmentReport { applied: false, singular: 0, dropped: 0, min_ratio: Some(r_min) };
     // (on slices: column-major m × m, entry (r, c) at c·m + r)
-    let (o, v, s) = (out.as_mut_slice(), vectors.as_slice(), scale.as_slice());
     o.fill(0.0);
     for i in 0..m {
         let (mu, f) = (values[i], inverse(values[i]));
@@ -389,7 +424,6 @@ fn treat_by_eigen(t: SpdTreatment, ws: &mut SpdTreatmentWork, out: &mut DMatrix<
         *o = k;
     }
     order.sort_unstable_by(|&p, &q| values[p].total_cmp(&values[q]));
-    let d = directions.as_mut_slice();
     for (col, &i) in order.iter().enumerate() {
         let (vi, dc) = (&v[i * m..(i + 1) * m], &mut d[col * m..(col + 1) * m]);
         let (mut norm, mut big) = (0.0, 0.0f64);
@@ -407,7 +441,7 @@ fn treat_by_eigen(t: SpdTreatment, ws: &mut SpdTreatmentWork, out: &mut DMatrix<
         ratios[col] = ratio(values[i]);
         weights[col] = weight(values[i]);
     }
-    Ok(report)
+    report
 }
 
 #[cfg(test)]
@@ -509,6 +543,31 @@ mod tests {
             assert!(b >= rho * (1.0 - 1e-12) && b <= rho * 6f64.sqrt() * (1.0 + 1e-12), "bound {b} for ρ {rho}");
             let b2 = squared_spectral_bound(x.as_slice(), 6);
             assert!(b2 >= rho * (1.0 - 1e-12) && b2 <= rho * 6f64.sqrt().sqrt() * (1.0 + 1e-12), "bound {b2} for ρ {rho}");
+        }
+    }
+
+    #[test]
+    fn the_frame_task_scales_are_those_of_the_general_layouts() {
+        let mut rng = Rng::new(15);
+        for case in 0..200 {
+            let mut diag: Vec<f64> = (0..6).map(|_| 10f64.powf(3.0 * rng.normal())).collect();
+            if case % 10 == 0 {
+                diag[3..].fill(0.0); // a zero group
+            }
+            let (mut a, mut b, mut c) = (DVector::zeros(6), DVector::zeros(6), DVector::zeros(6));
+            unit_scales(&diag, &GROUPS, &mut a);
+            unit_scales(&diag, &[1, 1, 1, 2, 2, 2], &mut b); // (the runs)
+            unit_scales(&diag, &[0, 0, 0, 1, 1, 1, 7], &mut c); // (a longer group list)
+            assert_eq!(a, b, "case {case}");
+            assert_eq!(a, c, "case {case}");
+            let (mut d, mut e) = (DVector::zeros(6), DVector::zeros(6));
+            let perm = [3, 0, 4, 1, 5, 2];
+            let pdiag: Vec<f64> = perm.iter().map(|&i| diag[i]).collect();
+            unit_scales(&pdiag, &[1, 0, 1, 0, 1, 0], &mut d); // (interleaved: the general case)
+            for (k, &i) in perm.iter().enumerate() {
+                e[k] = a[i];
+            }
+            assert_eq!(d, e, "case {case}");
         }
     }
 
