@@ -117,6 +117,14 @@ impl Posture {
                     return m.check_q(q_d); // (a posture not checked against this model)
                 }
                 check_vector("q", q, m.nq)?;
+                if m.nq == n && m.quaternion_joints.is_empty() {
+                    // every joint's coordinate is its velocity's (revolute, prismatic, fixed):
+                    // q ⊖ q_d is q − q_d entry by entry (what `Joint::difference` computes there)
+                    for i in 0..n {
+                        out[i] = -self.kp * (q[i] - q_d[i]) - self.kv * v[i];
+                    }
+                    return Ok(());
+                }
                 for j in &m.joints {
                     j.difference(q_d, q, &mut ws.err_q);
                 }
