@@ -5,7 +5,8 @@
 
 /// [`regular_factor`] for N × N on stack arrays (`cm[col][row]`), which the compiler keeps in
 /// registers and unrolls; the same arithmetic, except that the factorization multiplies by
-/// the reciprocal of each pivot's root.
+/// the reciprocal of each pivot's root, and that a cheaper sufficient test from C's factor
+/// (below) comes before the proof's shifted factorization.
 #[inline(always)]
 pub(super) fn regular_factor_fixed<const N: usize>(s: &[f64], a: &[f64], c: &mut [f64], l: &mut [f64], tau: f64) -> bool {
     let (s, a, c, l) = (&s[..N], &a[..N * N], &mut c[..N * N], &mut l[..N * N]);
@@ -30,17 +31,51 @@ pub(super) fn regular_factor_fixed<const N: usize>(s: &[f64], a: &[f64], c: &mut
         }
         cholesky_fixed(&mut shifted)
     };
-    // a state the first bound does not clear gets the second, tighter one (see `no_ratio_below`)
-    if !shifted_factors(beta) && !shifted_factors(beta.min(squared_spectral_bound(cm.as_flattened(), N))) {
+    // C's own factor first (every regular state needs it; a C that is not positive definite
+    // goes to the eigen path), then the cheapest sufficient test from it: μ_min ≥ 1/trace(C⁻¹)
+    // = 1/‖L⁻¹‖_F², so trace(C⁻¹) · τ max(β, 1) < 1 proves what `no_ratio_below` proves (it is
+    // looser by the other terms Σ 1/μ_i of the trace, a few % for a state near the threshold
+    // with one small eigenvalue); a state it does not clear gets `no_ratio_below`'s shifted
+    // factorization with β, then with the tighter bound (see there)
+    let mut factor = cm;
+    if !cholesky_fixed(&mut factor) {
         return false;
     }
-    if !cholesky_fixed(&mut cm) {
+    // (a NaN trace proves nothing)
+    let by_trace = inverse_frobenius2(&factor) * (tau * beta.max(1.0)) < 1.0;
+    if !by_trace && !shifted_factors(beta) && !shifted_factors(beta.min(squared_spectral_bound(cm.as_flattened(), N))) {
         return false;
     }
     for col in 0..N {
-        l[col * N..(col + 1) * N].copy_from_slice(&cm[col]);
+        l[col * N..(col + 1) * N].copy_from_slice(&factor[col]);
     }
     true
+}
+
+/// ‖L⁻¹‖_F² = trace(C⁻¹) for the Cholesky factor L of C (`g[col][row]`, lower triangle, as
+/// [`cholesky_fixed`] leaves it): the columns of L⁻¹ by forward substitution, each column of
+/// L used whole (entries above its diagonal are not read).
+#[inline(always)]
+pub(super) fn inverse_frobenius2<const N: usize>(g: &[[f64; N]; N]) -> f64 {
+    let mut inv = [0.0f64; N];
+    for (k, x) in inv.iter_mut().enumerate() {
+        *x = 1.0 / g[k][k];
+    }
+    let mut total = 0.0;
+    for j in 0..N {
+        // y = L⁻¹ e_j: zero above j
+        let mut y = [0.0f64; N];
+        y[j] = 1.0;
+        for k in j..N {
+            let yk = y[k] * inv[k];
+            y[k] = yk;
+            total += yk * yk;
+            for i in k + 1..N {
+                y[i] -= g[k][i] * yk;
+            }
+        }
+    }
+    total
 }
 
 /// A tighter upper bound of the spectral radius of the symmetric X (m × m, column-major) than

@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector};
 use regular::{regular_factor, regular_factor_fixed};
 #[cfg(test)]
-use regular::{spectral_radius_bound, squared_spectral_bound};
+use regular::{inverse_frobenius2, spectral_radius_bound, squared_spectral_bound};
 
 /// The regular case: the proof that no treatment engages, and the factor of C.
 #[path = "spd_regular.rs"]
@@ -568,6 +568,26 @@ mod tests {
                 e[k] = a[i];
             }
             assert_eq!(d, e, "case {case}");
+        }
+    }
+
+    #[test]
+    fn the_inverse_factor_norm_is_the_trace_of_the_inverse() {
+        let mut rng = Rng::new(16);
+        for e in 0..12 {
+            let d: Vec<f64> = (0..6).map(|i| if i == 5 { 10f64.powi(-e) } else { 0.2 + rng.uniform() }).collect();
+            let c = with_spectrum(&mut rng, &d);
+            let l = c.clone().cholesky().unwrap().l();
+            let mut g = [[0.0f64; 6]; 6];
+            for (col, gc) in g.iter_mut().enumerate() {
+                for (r, x) in gc.iter_mut().enumerate() {
+                    // (garbage above the diagonal: not read)
+                    *x = if r >= col { l[(r, col)] } else { 1e300 };
+                }
+            }
+            let exact: f64 = d.iter().map(|x| 1.0 / x).sum();
+            let t = inverse_frobenius2(&g);
+            assert!((t / exact - 1.0).abs() < 1e-13 * 10f64.powi(e), "1e-{e}: {t} for {exact}");
         }
     }
 
