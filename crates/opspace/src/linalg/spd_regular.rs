@@ -11,22 +11,25 @@
 pub(super) fn regular_factor_fixed<const N: usize>(s: &[f64], a: &[f64], c: &mut [f64], l: &mut [f64], tau: f64) -> bool {
     let (s, a, c, l) = (&s[..N], &a[..N * N], &mut c[..N * N], &mut l[..N * N]);
     let mut cm = [[0.0f64; N]; N];
-    let (mut frobenius2, mut row_sum) = (0.0f64, [0.0f64; N]);
+    // (‖C‖_F² by rows, N independent sums, as the row sums)
+    let (mut frobenius2, mut row_sum) = ([0.0f64; N], [0.0f64; N]);
     for col in 0..N {
         for r in 0..N {
             let x = s[r] * a[col * N + r] * s[col];
             cm[col][r] = x;
             c[col * N + r] = x;
-            frobenius2 += x * x;
+            frobenius2[r] += x * x;
             row_sum[r] += x.abs();
         }
     }
     // β = min(‖C‖_F, ‖C‖_∞) (see `spectral_radius_bound`), then the proof of `no_ratio_below`
-    let beta = frobenius2.sqrt().min(row_sum.iter().copied().fold(0.0f64, f64::max));
+    let beta = frobenius2.iter().sum::<f64>().sqrt().min(row_sum.iter().copied().fold(0.0f64, f64::max));
+    let c: &[f64] = c;
     let shifted_factors = |beta: f64| {
         let shift = tau * beta.max(1.0);
-        let mut shifted = cm;
+        let mut shifted = [[0.0f64; N]; N];
         for (i, col) in shifted.iter_mut().enumerate() {
+            col.copy_from_slice(&c[i * N..(i + 1) * N]);
             col[i] -= shift;
         }
         cholesky_fixed(&mut shifted)
@@ -37,17 +40,16 @@ pub(super) fn regular_factor_fixed<const N: usize>(s: &[f64], a: &[f64], c: &mut
     // looser by the other terms Σ 1/μ_i of the trace, a few % for a state near the threshold
     // with one small eigenvalue); a state it does not clear gets `no_ratio_below`'s shifted
     // factorization with β, then with the tighter bound (see there)
-    let mut factor = cm;
-    if !cholesky_fixed(&mut factor) {
+    if !cholesky_fixed(&mut cm) {
         return false;
     }
     // (a NaN trace proves nothing)
-    let by_trace = inverse_frobenius2(&factor) * (tau * beta.max(1.0)) < 1.0;
-    if !by_trace && !shifted_factors(beta) && !shifted_factors(beta.min(squared_spectral_bound(cm.as_flattened(), N))) {
+    let by_trace = inverse_frobenius2(&cm) * (tau * beta.max(1.0)) < 1.0;
+    if !by_trace && !shifted_factors(beta) && !shifted_factors(beta.min(squared_spectral_bound(c, N))) {
         return false;
     }
     for col in 0..N {
-        l[col * N..(col + 1) * N].copy_from_slice(&factor[col]);
+        l[col * N..(col + 1) * N].copy_from_slice(&cm[col]);
     }
     true
 }
