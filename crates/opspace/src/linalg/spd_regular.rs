@@ -100,29 +100,52 @@ pub(super) fn squared_spectral_bound(x: &[f64], m: usize) -> f64 {
     sum2.sqrt().sqrt()
 }
 
-/// G = L Lᵀ in place on `g[col][row]` (lower triangle), pivots > 0 and finite.
+/// G = L Lᵀ in place on `g[col][row]` (lower triangle), pivots > 0 and finite. For N = 6 and
+/// 3 the columns are separate steps with their index a constant ([`cholesky_column`]), which
+/// the compiler unrolls whole; the same operations in the same order.
+#[inline(always)]
+fn cholesky_fixed<const N: usize>(g: &mut [[f64; N]; N]) -> bool {
+    match N {
+        6 => {
+            cholesky_column::<N, 0>(g)
+                && cholesky_column::<N, 1>(g)
+                && cholesky_column::<N, 2>(g)
+                && cholesky_column::<N, 3>(g)
+                && cholesky_column::<N, 4>(g)
+                && cholesky_column::<N, 5>(g)
+        }
+        3 => cholesky_column::<N, 0>(g) && cholesky_column::<N, 1>(g) && cholesky_column::<N, 2>(g),
+        _ => (0..N).all(|j| cholesky_column_at(g, j)),
+    }
+}
+
+/// Column J of [`cholesky_fixed`] (columns before J done).
+#[inline(always)]
+fn cholesky_column<const N: usize, const J: usize>(g: &mut [[f64; N]; N]) -> bool {
+    J >= N || cholesky_column_at(g, J)
+}
+
+/// Column j of the left-looking Cholesky factorization (as `cholesky::cholesky_kernel`).
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // (indices as in `cholesky::cholesky_kernel`)
-fn cholesky_fixed<const N: usize>(g: &mut [[f64; N]; N]) -> bool {
-    for j in 0..N {
-        let mut d = g[j][j];
+fn cholesky_column_at<const N: usize>(g: &mut [[f64; N]; N], j: usize) -> bool {
+    let mut d = g[j][j];
+    for k in 0..j {
+        d -= g[k][j] * g[k][j];
+    }
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    if !(d > 0.0) || !d.is_finite() {
+        return false;
+    }
+    let root = d.sqrt();
+    g[j][j] = root;
+    let inv = 1.0 / root;
+    for i in j + 1..N {
+        let mut x = g[j][i];
         for k in 0..j {
-            d -= g[k][j] * g[k][j];
+            x -= g[k][i] * g[k][j];
         }
-        #[allow(clippy::neg_cmp_op_on_partial_ord)]
-        if !(d > 0.0) || !d.is_finite() {
-            return false;
-        }
-        let root = d.sqrt();
-        g[j][j] = root;
-        let inv = 1.0 / root;
-        for i in j + 1..N {
-            let mut x = g[j][i];
-            for k in 0..j {
-                x -= g[k][i] * g[k][j];
-            }
-            g[j][i] = x * inv;
-        }
+        g[j][i] = x * inv;
     }
     true
 }
