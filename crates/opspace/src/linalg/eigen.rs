@@ -237,90 +237,28 @@ fn tred2<const N: usize>(v: &mut [[f64; N]; N], d: &mut [f64; N], e: &mut [f64; 
     for j in 0..n {
         d[j] = v[j][n - 1];
     }
-    for i in (1..n).rev() {
-        // scale to avoid under/overflow
-        let mut scale = 0.0;
-        let mut h = 0.0;
-        for k in 0..i {
-            scale += d[k].abs();
+    // (for N = 6 and 3, each step with its index a constant: unrolled whole, the same operations)
+    match N {
+        6 => {
+            tred2_reduce(v, d, e, 5);
+            tred2_reduce(v, d, e, 4);
+            tred2_reduce(v, d, e, 3);
+            tred2_reduce(v, d, e, 2);
+            tred2_reduce(v, d, e, 1);
+            (0..5).for_each(|i| tred2_accumulate(v, d, i));
         }
-        if scale == 0.0 {
-            e[i] = d[i - 1];
-            for j in 0..i {
-                d[j] = v[j][i - 1];
-                v[j][i] = 0.0;
-                v[i][j] = 0.0;
-            }
-        } else {
-            // the Householder vector
-            for k in 0..i {
-                d[k] /= scale;
-                h += d[k] * d[k];
-            }
-            let mut f = d[i - 1];
-            let mut g = h.sqrt();
-            if f > 0.0 {
-                g = -g;
-            }
-            e[i] = scale * g;
-            h -= f * g;
-            d[i - 1] = f - g;
-            for j in 0..i {
-                e[j] = 0.0;
-            }
-            // apply the similarity transformation to the remaining columns
-            for j in 0..i {
-                f = d[j];
-                v[i][j] = f;
-                g = e[j] + v[j][j] * f;
-                for k in j + 1..i {
-                    g += v[j][k] * d[k];
-                    e[k] += v[j][k] * f;
-                }
-                e[j] = g;
-            }
-            f = 0.0;
-            for j in 0..i {
-                e[j] /= h;
-                f += e[j] * d[j];
-            }
-            let hh = f / (h + h);
-            for j in 0..i {
-                e[j] -= hh * d[j];
-            }
-            for j in 0..i {
-                f = d[j];
-                g = e[j];
-                for k in j..i {
-                    v[j][k] -= f * e[k] + g * d[k];
-                }
-                d[j] = v[j][i - 1];
-                v[j][i] = 0.0;
-            }
+        3 => {
+            tred2_reduce(v, d, e, 2);
+            tred2_reduce(v, d, e, 1);
+            (0..2).for_each(|i| tred2_accumulate(v, d, i));
         }
-        d[i] = h;
-    }
-    // accumulate the transformations
-    for i in 0..n - 1 {
-        v[i][n - 1] = v[i][i];
-        v[i][i] = 1.0;
-        let h = d[i + 1];
-        if h != 0.0 {
-            for k in 0..=i {
-                d[k] = v[i + 1][k] / h;
+        _ => {
+            for i in (1..n).rev() {
+                tred2_reduce(v, d, e, i);
             }
-            for j in 0..=i {
-                let mut g = 0.0;
-                for k in 0..=i {
-                    g += v[i + 1][k] * v[j][k];
-                }
-                for k in 0..=i {
-                    v[j][k] -= g * d[k];
-                }
+            for i in 0..n - 1 {
+                tred2_accumulate(v, d, i);
             }
-        }
-        for k in 0..=i {
-            v[i + 1][k] = 0.0;
         }
     }
     for j in 0..n {
@@ -329,6 +267,101 @@ fn tred2<const N: usize>(v: &mut [[f64; N]; N], d: &mut [f64; N], e: &mut [f64; 
     }
     v[n - 1][n - 1] = 1.0;
     e[0] = 0.0;
+}
+
+/// Step i (N − 1 down to 1) of [`tred2`]'s reduction: the Householder reflection that zeroes
+/// row i left of its subdiagonal.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn tred2_reduce<const N: usize>(v: &mut [[f64; N]; N], d: &mut [f64; N], e: &mut [f64; N], i: usize) {
+    // scale to avoid under/overflow
+    let mut scale = 0.0;
+    let mut h = 0.0;
+    for k in 0..i {
+        scale += d[k].abs();
+    }
+    if scale == 0.0 {
+        e[i] = d[i - 1];
+        for j in 0..i {
+            d[j] = v[j][i - 1];
+            v[j][i] = 0.0;
+            v[i][j] = 0.0;
+        }
+    } else {
+        // the Householder vector
+        for k in 0..i {
+            d[k] /= scale;
+            h += d[k] * d[k];
+        }
+        let mut f = d[i - 1];
+        let mut g = h.sqrt();
+        if f > 0.0 {
+            g = -g;
+        }
+        e[i] = scale * g;
+        h -= f * g;
+        d[i - 1] = f - g;
+        for j in 0..i {
+            e[j] = 0.0;
+        }
+        // apply the similarity transformation to the remaining columns
+        for j in 0..i {
+            f = d[j];
+            v[i][j] = f;
+            g = e[j] + v[j][j] * f;
+            for k in j + 1..i {
+                g += v[j][k] * d[k];
+                e[k] += v[j][k] * f;
+            }
+            e[j] = g;
+        }
+        f = 0.0;
+        for j in 0..i {
+            e[j] /= h;
+            f += e[j] * d[j];
+        }
+        let hh = f / (h + h);
+        for j in 0..i {
+            e[j] -= hh * d[j];
+        }
+        for j in 0..i {
+            f = d[j];
+            g = e[j];
+            for k in j..i {
+                v[j][k] -= f * e[k] + g * d[k];
+            }
+            d[j] = v[j][i - 1];
+            v[j][i] = 0.0;
+        }
+    }
+    d[i] = h;
+}
+
+/// Step i (0 to N − 2) of [`tred2`]'s accumulation of the reflections into Q.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn tred2_accumulate<const N: usize>(v: &mut [[f64; N]; N], d: &mut [f64; N], i: usize) {
+    let n = N;
+    v[i][n - 1] = v[i][i];
+    v[i][i] = 1.0;
+    let h = d[i + 1];
+    if h != 0.0 {
+        for k in 0..=i {
+            d[k] = v[i + 1][k] / h;
+        }
+        for j in 0..=i {
+            let mut g = 0.0;
+            for k in 0..=i {
+                g += v[i + 1][k] * v[j][k];
+            }
+            for k in 0..=i {
+                v[j][k] -= g * d[k];
+            }
+        }
+    }
+    for k in 0..=i {
+        v[i + 1][k] = 0.0;
+    }
 }
 
 /// The implicit QL iteration on the tridiagonal (`d`, `e` from [`tred2`]): `d` ← the
