@@ -224,7 +224,7 @@ pub fn tridiagonal_ql_eigen<const N: usize>(a_in: &[f64], v_out: &mut [f64], w: 
 #[inline(always)]
 fn pythag(p: f64, q: f64) -> f64 {
     let r2 = p * p + q * q;
-    if r2 >= 1e-290 && r2 < 1e290 { r2.sqrt() } else { p.hypot(q) }
+    if (1e-290..1e290).contains(&r2) { r2.sqrt() } else { p.hypot(q) }
 }
 
 /// Householder reduction of the symmetric `v` (its lower triangle) to tridiagonal form: the
@@ -435,6 +435,7 @@ fn tql2<const N: usize>(v: &mut [[f64; N]; N], d: &mut [f64; N], e: &mut [f64; N
                 d[l] = c * p;
                 budget = budget.saturating_sub(1);
                 // converged (or NaN, or out of budget)
+                #[allow(clippy::neg_cmp_op_on_partial_ord)]
                 if !(e[l].abs() > eps * tst1) || budget == 0 {
                     break;
                 }
