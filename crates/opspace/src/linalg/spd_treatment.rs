@@ -502,6 +502,42 @@ mod tests {
     }
 
     #[test]
+    fn every_size_takes_the_quick_path_only_where_no_treatment_engages() {
+        // 3 × 3 (a position task: the fixed-size kernels), 4 and 5 (the general kernels), 6
+        let mut rng = Rng::new(17);
+        for m in 3..=6 {
+            let (mut quick, mut full) = (0, 0);
+            for case in 0..300 {
+                let smallest = 10f64.powf(-5.0 * (case as f64 / 300.0));
+                let d: Vec<f64> = (0..m).map(|i| if i == 0 { 1.0 } else if i == m - 1 { smallest } else { smallest.powf(rng.uniform()) }).collect();
+                let a = with_spectrum(&mut rng, &d) * 10f64.powf(2.0 * rng.normal());
+                for t in TREATMENTS {
+                    let mut ws = SpdTreatmentWork::new(m);
+                    let mut out = DMatrix::zeros(m, m);
+                    let r = treated_spd_inverse(&a, None, &[], t, &mut ws, &mut out).unwrap();
+                    if r.min_ratio.is_some() && m != 3 && m != 6 {
+                        full += 1;
+                        continue; // (Jacobi, for these sizes, destroyed C: no reference from it)
+                    }
+                    // the eigen path on the same C (which QL and the quick path leave): the reference
+                    let (reference, rf) = full_path(t, &mut ws);
+                    let err = (&out - &reference).abs().max() / reference.abs().max();
+                    if r.min_ratio.is_none() {
+                        quick += 1;
+                        assert!(!rf.applied && rf.min_ratio.unwrap() >= t.engages_below(), "m {m} case {case} {t:?}: {rf:?}");
+                        assert!(err < 1e-9, "m {m} case {case} {t:?}: {err:e}");
+                    } else {
+                        full += 1;
+                        assert_eq!(r, rf, "m {m} case {case} {t:?}");
+                        assert!(err == 0.0, "m {m} case {case} {t:?}: {err:e}");
+                    }
+                }
+            }
+            assert!(quick > 300 && full > 200, "m {m}: {quick} quick, {full} full");
+        }
+    }
+
+    #[test]
     fn near_the_threshold_the_full_path_runs() {
         let mut rng = Rng::new(12);
         for t in TREATMENTS {
