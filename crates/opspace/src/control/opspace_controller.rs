@@ -401,8 +401,7 @@ impl Controller for OpspaceController {
     fn task_state(&self, x: &mut [f64], x_d: &mut [f64]) {
         let mut o = 0;
         for t in &self.tasks {
-            x[o..o + t.m].copy_from_slice(t.x_log.as_slice());
-            x_d[o..o + t.m].copy_from_slice(t.xd_log.as_slice());
+            t.task_state(&mut x[o..o + t.m], &mut x_d[o..o + t.m]);
             o += t.m;
         }
     }

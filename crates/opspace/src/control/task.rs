@@ -69,9 +69,13 @@ pub struct FrameTask {
     pub xd_dot: DVector<f64>,
     pub xd_ddot: DVector<f64>,
     pub fstar: DVector<f64>,
-    /// Logged coordinates: the position rows, then the orientation as a rotation vector.
-    pub x_log: DVector<f64>,
-    pub xd_log: DVector<f64>,
+    /// Logged coordinates (see [`FrameTask::task_state`]): the position rows of x (its
+    /// orientation rows are not written: the rotation vector is taken from `rot` when asked),
+    /// and x_d.
+    x_log: DVector<f64>,
+    xd_log: DVector<f64>,
+    /// The frame's rotation at the last update.
+    rot: Mat3,
     // workspaces used by the controllers
     pub(crate) j6: DMatrix<f64>,
     /// The rows are those of J0 in its order (x, y, z and the orientation): J is J0.
@@ -142,6 +146,7 @@ impl FrameTask {
             full: linear == [0, 1, 2] && angular.is_some(),
             last_rd: Mat3::from_element(f64::NAN),
             last_rvd: Vec3::zeros(),
+            rot: Mat3::identity(),
             pd: [0.0; 3],
             pd_dot: [0.0; 3],
             pd_ddot: [0.0; 3],
@@ -291,7 +296,7 @@ impl FrameTask {
         if let Some(kind) = self.angular {
             let (rd, wd, ad) = self.orientation_target.sample(t);
             let e = orientation_error(kind, &x.rot, &rd);
-            let rv = crate::task::rotation::log_so3(&x.rot);
+            self.rot = x.rot;
             if rd != self.last_rd {
                 self.last_rd = rd;
                 self.last_rvd = crate::task::rotation::log_so3(&rd);
@@ -301,12 +306,23 @@ impl FrameTask {
                 self.error[nl + k] = e[k];
                 self.xd_dot[nl + k] = wd[k];
                 self.xd_ddot[nl + k] = ad[k];
-                self.x_log[nl + k] = rv[k];
                 self.xd_log[nl + k] = rvd[k];
             }
         }
         self.compute_fstar(nl);
         Ok(())
+    }
+
+    /// The logged task coordinates of the last update: x (the position rows, then the
+    /// orientation as a rotation vector, log(R); taken here, not in the tick, which does not
+    /// need it) and x_d (m entries each).
+    pub fn task_state(&self, x: &mut [f64], x_d: &mut [f64]) {
+        let nl = self.linear.len();
+        x[..nl].copy_from_slice(&self.x_log.as_slice()[..nl]);
+        if self.angular.is_some() {
+            x[nl..nl + 3].copy_from_slice(crate::task::rotation::log_so3(&self.rot).as_slice());
+        }
+        x_d.copy_from_slice(self.xd_log.as_slice());
     }
 
     fn compute_fstar(&mut self, nl: usize) {

@@ -45,7 +45,6 @@ impl Controller for TaskPd {
         self.task.m
     }
     fn task_state(&self, x: &mut [f64], x_d: &mut [f64]) {
-        x.copy_from_slice(self.task.x_log.as_slice());
-        x_d.copy_from_slice(self.task.xd_log.as_slice());
+        self.task.task_state(x, x_d);
     }
 }

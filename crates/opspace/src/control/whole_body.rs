@@ -64,11 +64,14 @@ impl WholeBodyTask {
             WholeBodyTask::Com(k) => (&k.j, &k.jdot_v, &k.fstar, Regularization::None),
         }
     }
-    /// Logged coordinates x and x_d.
-    pub fn log(&self) -> (&DVector<f64>, &DVector<f64>) {
+    /// Logged coordinates x and x_d (`dim()` entries each).
+    pub fn task_state(&self, x: &mut [f64], x_d: &mut [f64]) {
         match self {
-            WholeBodyTask::Frame(k) => (&k.x_log, &k.xd_log),
-            WholeBodyTask::Com(k) => (&k.x_log, &k.xd_log),
+            WholeBodyTask::Frame(k) => k.task_state(x, x_d),
+            WholeBodyTask::Com(k) => {
+                x.copy_from_slice(k.x_log.as_slice());
+                x_d.copy_from_slice(k.xd_log.as_slice());
+            }
         }
     }
 }
@@ -515,10 +518,9 @@ impl Controller for WholeBodyController {
     fn task_state(&self, x: &mut [f64], x_d: &mut [f64]) {
         let mut o = 0;
         for t in &self.tasks {
-            let (a, b) = t.log();
-            x[o..o + a.len()].copy_from_slice(a.as_slice());
-            x_d[o..o + b.len()].copy_from_slice(b.as_slice());
-            o += a.len();
+            let n = t.dim();
+            t.task_state(&mut x[o..o + n], &mut x_d[o..o + n]);
+            o += n;
         }
     }
 }
