@@ -117,6 +117,14 @@ impl Posture {
                     return m.check_q(q_d); // (a posture not checked against this model)
                 }
                 check_vector("q", q, m.nq)?;
+                if m.nq == n && m.quaternion_joints.is_empty() {
+                    // every joint's coordinate is its velocity's (revolute, prismatic, fixed):
+                    // q ⊖ q_d is q − q_d entry by entry (what `Joint::difference` computes there)
+                    for i in 0..n {
+                        out[i] = -self.kp * (q[i] - q_d[i]) - self.kv * v[i];
+                    }
+                    return Ok(());
+                }
                 for j in &m.joints {
                     j.difference(q_d, q, &mut ws.err_q);
                 }
@@ -393,8 +401,7 @@ impl Controller for OpspaceController {
     fn task_state(&self, x: &mut [f64], x_d: &mut [f64]) {
         let mut o = 0;
         for t in &self.tasks {
-            x[o..o + t.m].copy_from_slice(t.x_log.as_slice());
-            x_d[o..o + t.m].copy_from_slice(t.xd_log.as_slice());
+            t.task_state(&mut x[o..o + t.m], &mut x_d[o..o + t.m]);
             o += t.m;
         }
     }

@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector};
 use regular::{regular_factor, regular_factor_fixed};
 #[cfg(test)]
-use regular::spectral_radius_bound;
+use regular::{inverse_frobenius2, spectral_radius_bound, squared_spectral_bound};
 
 /// The regular case: the proof that no treatment engages, and the factor of C.
 #[path = "spd_regular.rs"]
@@ -150,8 +150,16 @@ fn unit_scales(diag: &[f64], groups: &[u8], scale: &mut DVector<f64>) {
         let mean = sum / count;
         if mean > ZERO_DIAGONAL * dmax && mean > 0.0 { 1.0 / mean.sqrt() } else { 0.0 }
     };
-    // the usual layout, each group one run of rows in increasing order (a frame task: linear
-    // rows, then angular): one pass, the same sums in the same order as below
+    // a frame task's layout, [0, 0, 0, 1, 1, 1] (linear rows, then angular): the two sums
+    // of the general case below, in the same order
+    if m == 6 && groups.len() >= 6 && groups[..6] == [0, 0, 0, 1, 1, 1] {
+        let (a, b) = (scale_of(diag[0] + diag[1] + diag[2], 3.0), scale_of(diag[3] + diag[4] + diag[5], 3.0));
+        scale[..3].fill(a);
+        scale[3..6].fill(b);
+        return;
+    }
+    // the usual layout, each group one run of rows in increasing order: one pass, the same
+    // sums in the same order as below
     if (1..m).all(|i| group(i - 1) <= group(i)) {
         let mut start = 0;
         while start < m {
@@ -195,7 +203,8 @@ fn unit_scales(diag: &[f64], groups: &[u8], scale: &mut DVector<f64>) {
 /// task the higher ones leave no room for is singular even when it has one row.
 /// When one factorization of C shifted by its bounded spectrum proves that every ratio is at
 /// or above `t.engages_below()` ([`no_ratio_below`](regular::no_ratio_below)), the result is the plain C⁻¹ (from the
-/// Cholesky factor of C), unchanged. Otherwise C = Σ μ_i w_i w_iᵀ (Jacobi) and
+/// Cholesky factor of C), unchanged. Otherwise C = Σ μ_i w_i w_iᵀ (tridiagonal QL for m = 6
+/// and 3, Jacobi otherwise; see [`super::eigen`]) and
 /// `out` = S (Σ f(μ_i) w_i w_iᵀ) S with f from the treatment; a zero group gets nothing.
 /// Writes `out`, the workspace and its directions. Allocates nothing.
 /// Errors: invalid parameters, shapes.
@@ -332,7 +341,41 @@ fn report_regular(ws: &mut SpdTreatmentWork) -> SpdTreatmentReport {
 fn treat_by_eigen(t: SpdTreatment, ws: &mut SpdTreatmentWork, out: &mut DMatrix<f64>) -> Result<SpdTreatmentReport> {
     let m = ws.c.nrows();
     let SpdTreatmentWork { scale, c, vectors, values, order, directions, ratios, weights } = ws;
-    super::eigen::jacobi_eigen(c, vectors, values); // C is not needed afterwards
+    // 6-D and 3-D tasks: tridiagonal QL on stack arrays (a third of Jacobi's work, as accurate
+    // relative to ‖C‖); other sizes: Jacobi (which destroys C, not needed afterwards)
+    match m {
+        6 => super::eigen::tridiagonal_ql_eigen::<6>(c.as_slice(), vectors.as_mut_slice(), values.as_mut_slice()),
+        3 => super::eigen::tridiagonal_ql_eigen::<3>(c.as_slice(), vectors.as_mut_slice(), values.as_mut_slice()),
+        _ => super::eigen::jacobi_eigen(c, vectors, values),
+    }
+    let (s, v, values) = (scale.as_slice(), vectors.as_slice(), values.as_slice());
+    let (d, r, w) = (directions.as_mut_slice(), ratios.as_mut_slice(), weights.as_mut_slice());
+    // (the same kernel with m known for the 6-D and 3-D tasks: unrolled, no bounds checks)
+    Ok(match m {
+        6 => assemble(t, 6, s, values, v, order, d, r, w, out.as_mut_slice()),
+        3 => assemble(t, 3, s, values, v, order, d, r, w, out.as_mut_slice()),
+        _ => assemble(t, m, s, values, v, order, d, r, w, out.as_mut_slice()),
+    })
+}
+
+/// The rest of [`treat_by_eigen`] from the eigen-decomposition C = V diag(values) Vᵀ: the
+/// treated inverse into `o` (m × m), the directions by increasing ratio, their ratios and
+/// weights, and the report.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn assemble(
+    t: SpdTreatment,
+    m: usize,
+    s: &[f64],
+    values: &[f64],
+    v: &[f64],
+    order: &mut [usize],
+    d: &mut [f64],
+    ratios: &mut [f64],
+    weights: &mut [f64],
+    o: &mut [f64],
+) -> SpdTreatmentReport {
+    let (s, values, v, order, d, ratios, weights, o) = (&s[..m], &values[..m], &v[..m * m], &mut order[..m], &mut d[..m * m], &mut ratios[..m], &mut weights[..m], &mut o[..m * m]);
     let mu_max = values.iter().copied().fold(0.0f64, f64::max);
     let unit = mu_max.max(1.0);
     let ratio = |mu: f64| (mu / unit).max(0.0);
@@ -351,7 +394,6 @@ fn treat_by_eigen(t: SpdTreatment, ws: &mut SpdTreatmentWork, out: &mut DMatrix<
     let weight = |mu: f64| (mu.max(0.0) * inverse(mu)).min(1.0);
     let mut report = SpdTreatmentReport { applied: false, singular: 0, dropped: 0, min_ratio: Some(r_min) };
     // (on slices: column-major m × m, entry (r, c) at c·m + r)
-    let (o, v, s) = (out.as_mut_slice(), vectors.as_slice(), scale.as_slice());
     o.fill(0.0);
     for i in 0..m {
         let (mu, f) = (values[i], inverse(values[i]));
@@ -382,7 +424,6 @@ fn treat_by_eigen(t: SpdTreatment, ws: &mut SpdTreatmentWork, out: &mut DMatrix<
         *o = k;
     }
     order.sort_unstable_by(|&p, &q| values[p].total_cmp(&values[q]));
-    let d = directions.as_mut_slice();
     for (col, &i) in order.iter().enumerate() {
         let (vi, dc) = (&v[i * m..(i + 1) * m], &mut d[col * m..(col + 1) * m]);
         let (mut norm, mut big) = (0.0, 0.0f64);
@@ -400,7 +441,7 @@ fn treat_by_eigen(t: SpdTreatment, ws: &mut SpdTreatmentWork, out: &mut DMatrix<
         ratios[col] = ratio(values[i]);
         weights[col] = weight(values[i]);
     }
-    Ok(report)
+    report
 }
 
 #[cfg(test)]
@@ -461,6 +502,42 @@ mod tests {
     }
 
     #[test]
+    fn every_size_takes_the_quick_path_only_where_no_treatment_engages() {
+        // 3 × 3 (a position task: the fixed-size kernels), 4 and 5 (the general kernels), 6
+        let mut rng = Rng::new(17);
+        for m in 3..=6 {
+            let (mut quick, mut full) = (0, 0);
+            for case in 0..300 {
+                let smallest = 10f64.powf(-5.0 * (case as f64 / 300.0));
+                let d: Vec<f64> = (0..m).map(|i| if i == 0 { 1.0 } else if i == m - 1 { smallest } else { smallest.powf(rng.uniform()) }).collect();
+                let a = with_spectrum(&mut rng, &d) * 10f64.powf(2.0 * rng.normal());
+                for t in TREATMENTS {
+                    let mut ws = SpdTreatmentWork::new(m);
+                    let mut out = DMatrix::zeros(m, m);
+                    let r = treated_spd_inverse(&a, None, &[], t, &mut ws, &mut out).unwrap();
+                    if r.min_ratio.is_some() && m != 3 && m != 6 {
+                        full += 1;
+                        continue; // (Jacobi, for these sizes, destroyed C: no reference from it)
+                    }
+                    // the eigen path on the same C (which QL and the quick path leave): the reference
+                    let (reference, rf) = full_path(t, &mut ws);
+                    let err = (&out - &reference).abs().max() / reference.abs().max();
+                    if r.min_ratio.is_none() {
+                        quick += 1;
+                        assert!(!rf.applied && rf.min_ratio.unwrap() >= t.engages_below(), "m {m} case {case} {t:?}: {rf:?}");
+                        assert!(err < 1e-9, "m {m} case {case} {t:?}: {err:e}");
+                    } else {
+                        full += 1;
+                        assert_eq!(r, rf, "m {m} case {case} {t:?}");
+                        assert!(err == 0.0, "m {m} case {case} {t:?}: {err:e}");
+                    }
+                }
+            }
+            assert!(quick > 300 && full > 200, "m {m}: {quick} quick, {full} full");
+        }
+    }
+
+    #[test]
     fn near_the_threshold_the_full_path_runs() {
         let mut rng = Rng::new(12);
         for t in TREATMENTS {
@@ -500,6 +577,86 @@ mod tests {
             let rho = d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let b = spectral_radius_bound(x.as_slice(), 6);
             assert!(b >= rho * (1.0 - 1e-12) && b <= rho * 6f64.sqrt() * (1.0 + 1e-12), "bound {b} for ρ {rho}");
+            let b2 = squared_spectral_bound(x.as_slice(), 6);
+            assert!(b2 >= rho * (1.0 - 1e-12) && b2 <= rho * 6f64.sqrt().sqrt() * (1.0 + 1e-12), "bound {b2} for ρ {rho}");
+        }
+    }
+
+    #[test]
+    fn the_frame_task_scales_are_those_of_the_general_layouts() {
+        let mut rng = Rng::new(15);
+        for case in 0..200 {
+            let mut diag: Vec<f64> = (0..6).map(|_| 10f64.powf(3.0 * rng.normal())).collect();
+            if case % 10 == 0 {
+                diag[3..].fill(0.0); // a zero group
+            }
+            let (mut a, mut b, mut c) = (DVector::zeros(6), DVector::zeros(6), DVector::zeros(6));
+            unit_scales(&diag, &GROUPS, &mut a);
+            unit_scales(&diag, &[1, 1, 1, 2, 2, 2], &mut b); // (the runs)
+            unit_scales(&diag, &[0, 0, 0, 1, 1, 1, 7], &mut c); // (a longer group list)
+            assert_eq!(a, b, "case {case}");
+            assert_eq!(a, c, "case {case}");
+            let (mut d, mut e) = (DVector::zeros(6), DVector::zeros(6));
+            let perm = [3, 0, 4, 1, 5, 2];
+            let pdiag: Vec<f64> = perm.iter().map(|&i| diag[i]).collect();
+            unit_scales(&pdiag, &[1, 0, 1, 0, 1, 0], &mut d); // (interleaved: the general case)
+            for (k, &i) in perm.iter().enumerate() {
+                e[k] = a[i];
+            }
+            assert_eq!(d, e, "case {case}");
+        }
+    }
+
+    #[test]
+    fn the_inverse_factor_norm_is_the_trace_of_the_inverse() {
+        let mut rng = Rng::new(16);
+        for e in 0..12 {
+            let d: Vec<f64> = (0..6).map(|i| if i == 5 { 10f64.powi(-e) } else { 0.2 + rng.uniform() }).collect();
+            let c = with_spectrum(&mut rng, &d);
+            let l = c.clone().cholesky().unwrap().l();
+            let mut g = [[0.0f64; 6]; 6];
+            for (col, gc) in g.iter_mut().enumerate() {
+                for (r, x) in gc.iter_mut().enumerate() {
+                    // (garbage above the diagonal: not read)
+                    *x = if r >= col { l[(r, col)] } else { 1e300 };
+                }
+            }
+            let exact: f64 = d.iter().map(|x| 1.0 / x).sum();
+            let t = inverse_frobenius2(&g);
+            assert!((t / exact - 1.0).abs() < 1e-13 * 10f64.powi(e), "1e-{e}: {t} for {exact}");
+        }
+    }
+
+    #[test]
+    fn the_second_bound_proves_what_the_first_misses() {
+        let mut rng = Rng::new(14);
+        for t in TREATMENTS {
+            let tau = t.engages_below();
+            let mut proved = 0;
+            for case in 0..40 {
+                // two or three comparable large eigenvalues: ‖C‖_F and ‖C‖_∞ are well above μ_max,
+                // (Σ μ⁴)^{1/4} is not; every ratio at 1.15 to 1.4 τ
+                let above = 1.15 + 0.25 * (case as f64 / 40.0);
+                let d = [2.4, 1.8 + 0.6 * rng.uniform(), 1.0 + 0.5 * rng.uniform(), 0.6, 0.3 * rng.uniform() + 0.1, above * tau * 2.4];
+                let m = with_spectrum(&mut rng, &d) * 3.0;
+                let c = &m * (6.0 / m.trace()); // C (one group: S M S = M / mean of its diagonal)
+                let (rho, first, second) = (2.4 * 6.0 / d.iter().sum::<f64>(), spectral_radius_bound(c.as_slice(), 6), squared_spectral_bound(c.as_slice(), 6));
+                if first * 1.02 < above * rho || second * 1.02 >= above * rho {
+                    continue; // (the first bound proves it, or neither does: the other tests)
+                }
+                proved += 1;
+                let mut ws = SpdTreatmentWork::new(6);
+                let mut out = DMatrix::zeros(6, 6);
+                let r = treated_spd_inverse(&m, None, &[], t, &mut ws, &mut out).unwrap();
+                assert_eq!(r, SpdTreatmentReport::default(), "{t:?} case {case}: not proved regular");
+                let plain = m.clone().try_inverse().unwrap();
+                assert!((&out - &plain).abs().max() < 1e-10 * plain.abs().max());
+                // the eigen path on the same C treats nothing and gives the same inverse
+                let (full, rf) = full_path(t, &mut ws);
+                assert!(!rf.applied && rf.min_ratio.unwrap() >= tau, "{t:?} case {case}: {rf:?}");
+                assert!((&out - &full).abs().max() < 1e-10 * full.abs().max());
+            }
+            assert!(proved > 20, "{t:?}: the second bound proved only {proved} of 40 the first misses");
         }
     }
 }
