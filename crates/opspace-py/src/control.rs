@@ -6,7 +6,7 @@ use crate::convert::*;
 use crate::robot::PyRobot;
 use crate::task::regularization;
 use crate::trajectory::{PyOrientationTrajectory, PyTrajectory};
-use crate::batch::{single_output, GilCell, OutputCache, OutputOwner};
+use crate::output::{single_output, GilCell, OutputCache, OutputOwner};
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
 use opspace::control::orientation::OrientationError;
 use opspace::control::trajectory::ConstantOrientation;
@@ -29,7 +29,7 @@ pub struct PyController {
     pub(crate) nv: usize,
     /// The constructor call (pickling rebuilds the controller from it, in its initial state).
     call: Option<Call>,
-    /// Dropped torque arrays, handed out again (see `batch::OutputCache`).
+    /// Dropped torque arrays, handed out again (see `output::OutputCache`).
     outputs: GilCell<OutputCache>,
 }
 

@@ -113,7 +113,7 @@ fn check_lossless(name: &str, obj: &Bound<'_, PyAny>, np: &Bound<'_, PyModule>) 
 pub fn as_f64_array<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     // the fast paths: an exact ndarray (no subclass such as a masked array) of float64, C order;
     // first by pointer and flag reads only (`plain_f64`), then through numpy's C API
-    if let Some(a) = crate::batch::plain_f64(obj) {
+    if let Some(a) = crate::output::plain_f64(obj) {
         if a.is_c_contiguous() {
             return Ok(a.clone());
         }
@@ -143,7 +143,7 @@ pub fn as_f64_array<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<
 /// else converted by [`as_f64_array`].
 #[inline]
 pub fn as_f64_strided<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    match crate::batch::plain_f64(obj) {
+    match crate::output::plain_f64(obj) {
         Some(a) => Ok(a.clone()), // (the common case, decided without numpy's C API)
         None => as_f64_strided_other(name, obj),
     }

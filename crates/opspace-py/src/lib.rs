@@ -17,6 +17,7 @@ pub mod ik;
 pub mod io;
 pub mod kinematics;
 pub mod outbuf;
+pub mod output;
 pub mod linalg;
 pub mod pickle;
 pub mod representations;

@@ -1,6 +1,6 @@
 //! The `Robot` class: construction, model facts and configurations (kinematics in `kinematics.rs`).
 
-use crate::batch::{GilCell, OutputCache, OutputOwner};
+use crate::output::{GilCell, OutputCache, OutputOwner};
 use crate::convert::{error_of_class, frame_arg, input, matrix_arg, prepare, run, vec_arg, Count, PyResultExt, Seed, UInt};
 use crate::pickle::Recipe;
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
