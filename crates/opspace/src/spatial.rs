@@ -293,8 +293,27 @@ macro_rules! spatial_vector_ops {
     };
 }
 
-/// Spatial motion `(ω, v)`.
+/// `as_array` of a `repr(C)` spatial vector type of two `Vec3` fields ([`Motion`], [`Force`]).
+macro_rules! spatial_array {
+    ($t:ident) => {
+        // two Vec3 (each a repr(C) [f64; 3]) in a repr(C) struct: six contiguous f64
+        const _: () = assert!(std::mem::size_of::<$t>() == 48 && std::mem::align_of::<$t>() == 8);
+        impl $t {
+            /// The six numbers `[ang; lin]`.
+            #[inline(always)]
+            pub fn as_array(&self) -> &[f64; 6] {
+                // SAFETY: `$t` is repr(C) with the two fields `ang`, `lin`, each a nalgebra
+                // Vector3<f64> (repr(C) storage [[f64; 3]; 1]): 48 bytes of six f64 in that
+                // order, alignment 8 (asserted above), as [f64; 6].
+                unsafe { &*(self as *const $t as *const [f64; 6]) }
+            }
+        }
+    };
+}
+
+/// Spatial motion `(ω, v)`. (`repr(C)`: the six numbers in this order, [`Motion::as_array`].)
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[repr(C)]
 pub struct Motion {
     pub ang: Vec3,
     pub lin: Vec3,
@@ -324,15 +343,177 @@ impl Motion {
 }
 
 spatial_vector_ops!(Motion);
+spatial_array!(Motion);
 
-/// Spatial force `(n, f)`.
+/// Spatial force `(n, f)`. (`repr(C)`: the six numbers in this order, [`Force::as_array`].)
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[repr(C)]
 pub struct Force {
     pub ang: Vec3,
     pub lin: Vec3,
 }
 
 spatial_vector_ops!(Force);
+spatial_array!(Force);
+
+/// Two f64 lanes for the few kernels whose products the compiler does not pair by itself
+/// (CRBA's `Sᵀ F`, the world inertia): SSE2 on x86-64 (part of its baseline: no run-time
+/// dispatch), two scalars elsewhere. The same operations lane by lane on both.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct F64x2(#[cfg(target_arch = "x86_64")] std::arch::x86_64::__m128d, #[cfg(not(target_arch = "x86_64"))] [f64; 2]);
+
+#[cfg(target_arch = "x86_64")]
+mod lanes_x86 {
+    // SAFETY (every `unsafe` below): the SSE2 intrinsics are in every x86-64 target (its
+    // baseline), and the one load reads two f64 of a slice checked to hold them.
+    use super::F64x2;
+    use std::arch::x86_64::*;
+    impl F64x2 {
+        #[inline(always)]
+        pub(crate) fn load(p: &[f64]) -> Self {
+            assert!(p.len() >= 2);
+            F64x2(unsafe { _mm_loadu_pd(p.as_ptr()) })
+        }
+        /// `(lo, hi)`.
+        #[inline(always)]
+        pub(crate) fn new(lo: f64, hi: f64) -> Self {
+            F64x2(unsafe { _mm_set_pd(hi, lo) })
+        }
+        #[inline(always)]
+        pub(crate) fn splat(x: f64) -> Self {
+            F64x2(unsafe { _mm_set1_pd(x) })
+        }
+        #[inline(always)]
+        pub(crate) fn mul(self, o: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_mul_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        pub(crate) fn add(self, o: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_add_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        pub(crate) fn sub(self, o: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_sub_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        pub(crate) fn lo(self) -> f64 {
+            unsafe { _mm_cvtsd_f64(self.0) }
+        }
+        #[inline(always)]
+        pub(crate) fn hi(self) -> f64 {
+            unsafe { _mm_cvtsd_f64(_mm_unpackhi_pd(self.0, self.0)) }
+        }
+        /// `(hi, lo)`.
+        #[inline(always)]
+        pub(crate) fn swap(self) -> F64x2 {
+            F64x2(unsafe { _mm_shuffle_pd::<1>(self.0, self.0) })
+        }
+        /// lo + hi.
+        #[inline(always)]
+        pub(crate) fn sum(self) -> f64 {
+            unsafe { _mm_cvtsd_f64(_mm_add_sd(self.0, _mm_unpackhi_pd(self.0, self.0))) }
+        }
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+impl F64x2 {
+    #[inline(always)]
+    pub(crate) fn load(p: &[f64]) -> Self {
+        F64x2([p[0], p[1]])
+    }
+    #[inline(always)]
+    pub(crate) fn new(lo: f64, hi: f64) -> Self {
+        F64x2([lo, hi])
+    }
+    #[inline(always)]
+    pub(crate) fn splat(x: f64) -> Self {
+        F64x2([x, x])
+    }
+    #[inline(always)]
+    pub(crate) fn mul(self, o: F64x2) -> F64x2 {
+        F64x2([self.0[0] * o.0[0], self.0[1] * o.0[1]])
+    }
+    #[inline(always)]
+    pub(crate) fn add(self, o: F64x2) -> F64x2 {
+        F64x2([self.0[0] + o.0[0], self.0[1] + o.0[1]])
+    }
+    #[inline(always)]
+    pub(crate) fn sub(self, o: F64x2) -> F64x2 {
+        F64x2([self.0[0] - o.0[0], self.0[1] - o.0[1]])
+    }
+    #[inline(always)]
+    pub(crate) fn lo(self) -> f64 {
+        self.0[0]
+    }
+    #[inline(always)]
+    pub(crate) fn hi(self) -> f64 {
+        self.0[1]
+    }
+    #[inline(always)]
+    pub(crate) fn swap(self) -> F64x2 {
+        F64x2([self.0[1], self.0[0]])
+    }
+    #[inline(always)]
+    pub(crate) fn sum(self) -> f64 {
+        self.0[0] + self.0[1]
+    }
+}
+
+/// A spatial vector's six numbers as three lane pairs `(0, 1)`, `(2, 3)`, `(4, 5)`.
+#[inline(always)]
+pub(crate) fn pairs(a: &[f64; 6]) -> [F64x2; 3] {
+    [F64x2::load(&a[0..2]), F64x2::load(&a[2..4]), F64x2::load(&a[4..6])]
+}
+
+/// `a · b` of two spatial vectors given as lane pairs ([`pairs`]): the lanes summed
+/// `(a₀b₀ + a₂b₂ + a₄b₄) + (a₁b₁ + a₃b₃ + a₅b₅)` (the value of [`Motion::dot`] to round-off).
+#[inline(always)]
+pub(crate) fn dot_pairs(a: &[F64x2; 3], b: &[F64x2; 3]) -> f64 {
+    a[0].mul(b[0]).add(a[1].mul(b[1])).add(a[2].mul(b[2])).sum()
+}
+
+/// A symmetric 3 × 3 matrix by its six distinct entries: the diagonal, then the entries
+/// below it, `[xx, yy, zz, xy, xz, yz]` (so that [`crate::dynamics::OriginInertia`] is
+/// ten numbers and a sum of two is ten additions).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Sym3(pub [f64; 6]);
+
+impl Sym3 {
+    #[inline]
+    pub const fn zero() -> Self {
+        Sym3([0.0; 6])
+    }
+    /// From the six entries (`xy` is both (0, 1) and (1, 0), and so on).
+    #[inline(always)]
+    pub const fn new(xx: f64, yy: f64, zz: f64, xy: f64, xz: f64, yz: f64) -> Self {
+        Sym3([xx, yy, zz, xy, xz, yz])
+    }
+    /// The lower triangle of `m` (the upper one is not read).
+    #[inline]
+    pub fn from_lower(m: &Mat3) -> Self {
+        Sym3::new(m[(0, 0)], m[(1, 1)], m[(2, 2)], m[(1, 0)], m[(2, 0)], m[(2, 1)])
+    }
+    /// The full matrix.
+    #[inline]
+    pub fn to_mat3(&self) -> Mat3 {
+        let [xx, yy, zz, xy, xz, yz] = self.0;
+        Mat3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+    }
+    /// `S w`.
+    #[inline(always)]
+    pub fn mul_vec(&self, w: &Vec3) -> Vec3 {
+        let [xx, yy, zz, xy, xz, yz] = self.0;
+        Vec3::new(xx * w.x + xy * w.y + xz * w.z, xy * w.x + yy * w.y + yz * w.z, xz * w.x + yz * w.y + zz * w.z)
+    }
+    /// `self += o`, entry by entry.
+    #[inline(always)]
+    pub fn add_assign(&mut self, o: &Sym3) {
+        for k in 0..6 {
+            self.0[k] += o.0[k];
+        }
+    }
+}
 
 /// Rigid-body inertia: mass, centre of mass `com` and rotational inertia
 /// `inertia_com` about the centre of mass, all in the body's frame.

@@ -19,6 +19,7 @@
 use super::{world_inertia, DynamicsData, DynamicsWorkspace};
 use crate::error::Result;
 use crate::model::{JointKind, Model};
+use crate::spatial::{dot_pairs, pairs};
 
 /// Computes `A(q)`, full and symmetric, with the armature ([`Model::armature`]) on
 /// its diagonal.
@@ -31,6 +32,8 @@ use crate::model::{JointKind, Model};
 /// `data.dynamics.factorized`. Needs nothing to have run.
 pub fn crba(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> Result<()> {
     super::check_data(model, data)?;
+    // (a separate pass: FK fused into the loop of world inertias ran 582 more instructions
+    // per Panda call, the values live across each joint's sin/cos call spilled)
     crate::kinematics::forward_kinematics(model, data, q)?; // (checks q)
     crba_at_poses(model, data);
     Ok(())
@@ -82,7 +85,8 @@ fn crba_at_poses_impl<const FLOATING: bool>(model: &Model, data: &mut impl Dynam
         let base_last = if FLOATING && i > 0 { base_last } else { usize::MAX };
         for c in j.idx_v..j.idx_v + j.nv {
             let f = ici.apply(&s[c]); // (c < s.len() = nv from here on)
-            a[c + c * nv] = s[c].dot(&f) + arm[c];
+            let fp = pairs(f.as_array());
+            a[c + c * nv] = dot_pairs(&pairs(s[c].as_array()), &fp) + arm[c];
             // the ancestors d of c: λ(c), λ(λ(c)), ... (usize::MAX ends the chain), down to
             // the floating base's dofs if there is one (`base_last`, below)
             let mut d = dof_parent[c];
@@ -91,7 +95,7 @@ fn crba_at_poses_impl<const FLOATING: bool>(model: &Model, data: &mut impl Dynam
                 // are at most nv − 1 + (nv − 1) nv = nv² − 1 < a.len(). (The hot loop of CRBA:
                 // these bounds checks, which the compiler cannot drop, are a tenth of it.)
                 unsafe {
-                    let val = s.get_unchecked(d).dot(&f);
+                    let val = dot_pairs(&pairs(s.get_unchecked(d).as_array()), &fp);
                     *a.get_unchecked_mut(c + d * nv) = val;
                     *a.get_unchecked_mut(d + c * nv) = val;
                 }

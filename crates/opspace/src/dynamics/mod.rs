@@ -31,6 +31,7 @@ pub mod christoffel;
 mod crba;
 mod energy;
 mod explicit;
+mod inertia;
 mod ltdl;
 mod rnea;
 
@@ -45,128 +46,15 @@ pub use ltdl::{
     factor_mass_matrix, mass_matrix_d, mass_matrix_factor, mass_matrix_inverse, mass_matrix_l_solve_in_place,
     mass_matrix_lt_solve_in_place, mass_matrix_solve_in_place, mass_matrix_solve_matrix_in_place, AFactor, Ltdl,
 };
+pub use inertia::OriginInertia;
+pub(crate) use inertia::world_inertia;
 pub use rnea::{bias_forces, coriolis_centrifugal, gravity, rnea};
 
 use crate::error::{check_finite, Error, Result};
 use crate::kinematics::KinematicsData;
 use crate::model::Model;
-use crate::spatial::{Force, Inertia, Mat3, Motion, Transform, Vec3};
+use crate::spatial::{Force, Motion, Vec3};
 use nalgebra::{DMatrix, DVector, Matrix6};
-
-/// Rigid-body inertia about the origin of its frame of expression (RBDA §2.13):
-/// mass `m`, first moment `h = m c` and rotational inertia `ibar` about the
-/// origin. Sums of inertias in one frame are plain sums of the parameters,
-/// which is what the composite (CRBA) and articulated (ABA) recursions need.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct OriginInertia {
-    pub m: f64,
-    pub h: Vec3,
-    pub ibar: Mat3,
-}
-
-impl Default for OriginInertia {
-    fn default() -> Self {
-        Self::zero()
-    }
-}
-
-impl OriginInertia {
-    #[inline]
-    pub fn zero() -> Self {
-        OriginInertia { m: 0.0, h: Vec3::zeros(), ibar: Mat3::zeros() }
-    }
-
-    /// From mass, centre of mass and inertia about the centre of mass:
-    /// `Ī = I_c − m [c]×²`.
-    #[inline]
-    pub fn from_inertia(i: &Inertia) -> Self {
-        let c = i.com;
-        let m = i.mass;
-        // −[c]×² = |c|² 1 − c cᵀ
-        let cc = c.dot(&c);
-        let mut ibar = i.inertia_com - c * c.transpose() * m;
-        ibar[(0, 0)] += m * cc;
-        ibar[(1, 1)] += m * cc;
-        ibar[(2, 2)] += m * cc;
-        OriginInertia { m, h: c * m, ibar }
-    }
-
-    /// Momentum `I V = (Ī ω + h × v, m v − h × ω)`.
-    #[inline(always)]
-    pub fn apply(&self, v: &Motion) -> Force {
-        Force { ang: self.ibar * v.ang + self.h.cross(&v.lin), lin: v.lin * self.m - self.h.cross(&v.ang) }
-    }
-
-    /// The same inertia expressed in frame A, given `x = aMb` (self in B):
-    /// `h' = R h + m p`, `Ī' = R Ī Rᵀ − [p]×[Rh]× − [Rh]×[p]× − m [p]×²`.
-    #[inline]
-    pub fn transformed(&self, x: &Transform) -> Self {
-        let r = &x.rot;
-        let p = &x.trans;
-        let hr = r * self.h;
-        let rir = r * self.ibar * r.transpose();
-        // [a]×[b]× = b aᵀ − (a·b) 1, so −([p]×[h]× + [h]×[p]× + m[p]×²)
-        //   = −(h pᵀ + p hᵀ + m p pᵀ) + (2 h·p + m |p|²) 1.
-        let hp = hr + p * (0.5 * self.m);
-        let mut ibar = rir - (hp * p.transpose() + p * hp.transpose());
-        let s = 2.0 * hr.dot(p) + self.m * p.dot(p);
-        ibar[(0, 0)] += s;
-        ibar[(1, 1)] += s;
-        ibar[(2, 2)] += s;
-        OriginInertia { m: self.m, h: hr + p * self.m, ibar }
-    }
-
-    #[inline(always)]
-    pub fn add_assign(&mut self, o: &OriginInertia) {
-        self.m += o.m;
-        self.h += o.h;
-        self.ibar += o.ibar;
-    }
-
-    /// The 6×6 matrix in `[angular; linear]` order (as [`Inertia::matrix`]).
-    #[inline]
-    pub fn matrix(&self) -> Matrix6<f64> {
-        let hx = crate::spatial::skew(&self.h);
-        let mut out = Matrix6::zeros();
-        out.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.ibar);
-        out.fixed_view_mut::<3, 3>(0, 3).copy_from(&hx);
-        out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-hx));
-        out[(3, 3)] = self.m;
-        out[(4, 4)] = self.m;
-        out[(5, 5)] = self.m;
-        out
-    }
-}
-
-/// The inertia of a body (`i`, in body coordinates) in world coordinates,
-/// given the body's world pose `x`: `h = m c_w`, `Ī = R I_c Rᵀ + m (|c_w|² 1 − c_w c_wᵀ)`
-/// with `c_w = R c + p`. The congruence `R I_c Rᵀ` computes only its six distinct entries.
-#[inline(always)]
-pub(crate) fn world_inertia(i: &Inertia, x: &Transform) -> OriginInertia {
-    let r = &x.rot;
-    let c = r * i.com + x.trans;
-    // R I_c Rᵀ = zz 1 + R M Rᵀ with M = I_c − zz 1 (M_zz = 0) = L + Lᵀ, L lower triangular
-    // with a zero last column; so R M Rᵀ = P + Pᵀ, P = (R L) [r_0 r_1]ᵀ, R L a 3 × 2 product
-    // (64 flops for the six entries instead of 75).
-    let ic = &i.inertia_com;
-    let zz = ic[(2, 2)];
-    let (l00, l11, l10, l20, l21) = (0.5 * (ic[(0, 0)] - zz), 0.5 * (ic[(1, 1)] - zz), ic[(1, 0)], ic[(2, 0)], ic[(2, 1)]);
-    let q0 = |a: usize| r[(a, 0)] * l00 + r[(a, 1)] * l10 + r[(a, 2)] * l20;
-    let q1 = |a: usize| r[(a, 1)] * l11 + r[(a, 2)] * l21;
-    let q = [(q0(0), q1(0)), (q0(1), q1(1)), (q0(2), q1(2))];
-    let p = |a: usize, b: usize| q[a].0 * r[(b, 0)] + q[a].1 * r[(b, 1)];
-    let e = |a: usize, b: usize| if a == b { 2.0 * p(a, a) + zz } else { p(a, b) + p(b, a) };
-    let m = i.mass;
-    let mc = c * m;
-    let (px, py, pz) = (mc.x * c.x, mc.y * c.y, mc.z * c.z);
-    let ixx = e(0, 0) + py + pz;
-    let iyy = e(1, 1) + px + pz;
-    let izz = e(2, 2) + px + py;
-    let ixy = e(0, 1) - mc.x * c.y;
-    let ixz = e(0, 2) - mc.x * c.z;
-    let iyz = e(1, 2) - mc.y * c.z;
-    OriginInertia { m, h: mc, ibar: Mat3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz) }
-}
 
 /// Checks that `data` was built for `model` (a mismatch is an error, not a panic).
 #[inline]
