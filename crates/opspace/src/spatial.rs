@@ -413,6 +413,31 @@ mod lanes_x86 {
         pub(crate) fn sum(self) -> f64 {
             unsafe { _mm_cvtsd_f64(_mm_add_sd(self.0, _mm_unpackhi_pd(self.0, self.0))) }
         }
+        /// `(self.lo + o.lo, self.hi)`.
+        #[inline(always)]
+        pub(crate) fn add_lo(self, o: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_add_sd(self.0, o.0) })
+        }
+        /// `(a.lo, b.lo)`.
+        #[inline(always)]
+        pub(crate) fn lo_lo(a: F64x2, b: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_unpacklo_pd(a.0, b.0) })
+        }
+        /// `(a.hi, b.hi)`.
+        #[inline(always)]
+        pub(crate) fn hi_hi(a: F64x2, b: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_unpackhi_pd(a.0, b.0) })
+        }
+        /// `(a.lo, b.hi)`.
+        #[inline(always)]
+        pub(crate) fn lo_hi(a: F64x2, b: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_shuffle_pd::<2>(a.0, b.0) })
+        }
+        /// `(a.hi, b.lo)`.
+        #[inline(always)]
+        pub(crate) fn hi_lo(a: F64x2, b: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_shuffle_pd::<1>(a.0, b.0) })
+        }
     }
 }
 
@@ -458,12 +483,38 @@ impl F64x2 {
     pub(crate) fn sum(self) -> f64 {
         self.0[0] + self.0[1]
     }
+    #[inline(always)]
+    pub(crate) fn add_lo(self, o: F64x2) -> F64x2 {
+        F64x2([self.0[0] + o.0[0], self.0[1]])
+    }
+    #[inline(always)]
+    pub(crate) fn lo_lo(a: F64x2, b: F64x2) -> F64x2 {
+        F64x2([a.0[0], b.0[0]])
+    }
+    #[inline(always)]
+    pub(crate) fn hi_hi(a: F64x2, b: F64x2) -> F64x2 {
+        F64x2([a.0[1], b.0[1]])
+    }
+    #[inline(always)]
+    pub(crate) fn lo_hi(a: F64x2, b: F64x2) -> F64x2 {
+        F64x2([a.0[0], b.0[1]])
+    }
+    #[inline(always)]
+    pub(crate) fn hi_lo(a: F64x2, b: F64x2) -> F64x2 {
+        F64x2([a.0[1], b.0[0]])
+    }
 }
 
 /// A spatial vector's six numbers as three lane pairs `(0, 1)`, `(2, 3)`, `(4, 5)`.
 #[inline(always)]
 pub(crate) fn pairs(a: &[f64; 6]) -> [F64x2; 3] {
     [F64x2::load(&a[0..2]), F64x2::load(&a[2..4]), F64x2::load(&a[4..6])]
+}
+
+/// The force whose lane pairs ([`pairs`]) are `p`.
+#[inline(always)]
+pub(crate) fn force_of_pairs(p: &[F64x2; 3]) -> Force {
+    Force { ang: Vec3::new(p[0].lo(), p[0].hi(), p[1].lo()), lin: Vec3::new(p[1].hi(), p[2].lo(), p[2].hi()) }
 }
 
 /// `a · b` of two spatial vectors given as lane pairs ([`pairs`]): the lanes summed
@@ -477,6 +528,7 @@ pub(crate) fn dot_pairs(a: &[F64x2; 3], b: &[F64x2; 3]) -> f64 {
 /// below it, `[xx, yy, zz, xy, xz, yz]` (so that [`crate::dynamics::OriginInertia`] is
 /// ten numbers and a sum of two is ten additions).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[repr(C)]
 pub struct Sym3(pub [f64; 6]);
 
 impl Sym3 {

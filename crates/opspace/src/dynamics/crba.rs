@@ -19,7 +19,7 @@
 use super::{world_inertia, DynamicsData, DynamicsWorkspace};
 use crate::error::Result;
 use crate::model::{JointKind, Model};
-use crate::spatial::{dot_pairs, pairs};
+use crate::spatial::{dot_pairs, force_of_pairs, pairs};
 
 /// Computes `A(q)`, full and symmetric, with the armature ([`Model::armature`]) on
 /// its diagonal.
@@ -84,8 +84,7 @@ fn crba_at_poses_impl<const FLOATING: bool>(model: &Model, data: &mut impl Dynam
         // (the base's own dofs walk their chains down to dof 0 as any other)
         let base_last = if FLOATING && i > 0 { base_last } else { usize::MAX };
         for c in j.idx_v..j.idx_v + j.nv {
-            let f = ici.apply(&s[c]); // (c < s.len() = nv from here on)
-            let fp = pairs(f.as_array());
+            let fp = ici.apply_pairs(&s[c]); // F = I^c S_c (c < s.len() = nv from here on)
             a[c + c * nv] = dot_pairs(&pairs(s[c].as_array()), &fp) + arm[c];
             // the ancestors d of c: λ(c), λ(λ(c)), ... (usize::MAX ends the chain), down to
             // the floating base's dofs if there is one (`base_last`, below)
@@ -106,6 +105,7 @@ fn crba_at_poses_impl<const FLOATING: bool>(model: &Model, data: &mut impl Dynam
                 // pose (R, p) in B): S = (0, r_k) and (r_k, p × r_k) with r_k the columns of R,
                 // so S · F is r_k · f and r_k · (n − p × f): Rᵀ f and Rᵀ (n − p × f), 39 flops
                 // for the six entries instead of 66.
+                let f = force_of_pairs(&fp);
                 let (lin, ang) = (base.rot.tr_mul(&f.lin), base.rot.tr_mul(&(f.ang - base.trans.cross(&f.lin))));
                 let d0 = base_last - 5;
                 for k in 0..3 {

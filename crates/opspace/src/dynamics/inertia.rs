@@ -11,11 +11,14 @@ use nalgebra::Matrix6;
 /// plain sums of the parameters, which is what the composite (CRBA) and articulated (ABA)
 /// recursions need.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[repr(C)]
 pub struct OriginInertia {
     pub m: f64,
     pub h: Vec3,
     pub ibar: Sym3,
 }
+
+const _: () = assert!(std::mem::size_of::<OriginInertia>() == 80 && std::mem::align_of::<OriginInertia>() == 8);
 
 impl OriginInertia {
     #[inline]
@@ -42,6 +45,44 @@ impl OriginInertia {
     #[inline(always)]
     pub fn apply(&self, v: &Motion) -> Force {
         Force { ang: self.ibar.mul_vec(&v.ang) + self.h.cross(&v.lin), lin: v.lin * self.m - self.h.cross(&v.ang) }
+    }
+
+    /// [`OriginInertia::apply`] as the lane pairs of the force `[n; f]` ([`crate::spatial::pairs`]),
+    /// formed in pairs (CRBA's `F = I^c S`, whose products with the columns of S are paired):
+    /// the same value to round-off (other orders of the sums).
+    #[inline(always)]
+    pub(crate) fn apply_pairs(&self, v: &Motion) -> [F64x2; 3] {
+        let (ld, sp) = (F64x2::load, F64x2::splat);
+        let p = self.as_array(); // [m, hx, hy, hz, xx, yy, zz, xy, xz, yz]
+        let v = v.as_array(); // [wx, wy, wz, vx, vy, vz]
+        let (s01, s23, s45) = (ld(&v[0..2]), ld(&v[2..4]), ld(&v[4..6]));
+        let (m_hx, hxy, hyz, ixxyy, izzxy, ixzyz) = (ld(&p[0..2]), ld(&p[1..3]), ld(&p[2..4]), ld(&p[4..6]), ld(&p[6..8]), ld(&p[8..10]));
+        let hzx = F64x2::hi_lo(hyz, hxy);
+        // (nx, ny) = (xx, yy)(wx, wy) + xy (wy, wx) + (xz, yz) wz + (hy, hz)(vz, vx) − (hz, hx)(vy, vz)
+        let f01 = ixxyy
+            .mul(s01)
+            .add(sp(p[7]).mul(s01.swap()))
+            .add(ixzyz.mul(F64x2::lo_lo(s23, s23)))
+            .add(hyz.mul(F64x2::hi_hi(s45, s23)))
+            .sub(hzx.mul(s45));
+        // (nz, fx) = (zz, m)(wz, vx) + (hx, hz)(vy, wy) − hy (vx, wz) + (xz wx + yz wy, 0)
+        let t = ixzyz.mul(s01);
+        let f23 = F64x2::lo_lo(izzxy, m_hx)
+            .mul(s23)
+            .add(F64x2::lo_hi(hxy, hyz).mul(F64x2::lo_hi(s45, s01)))
+            .sub(sp(p[2]).mul(s23.swap()))
+            .add_lo(t.add_lo(t.swap()));
+        // (fy, fz) = m (vy, vz) − (hz, hx)(wx, wy) + (hx, hy)(wz, wx)
+        let f45 = sp(p[0]).mul(s45).sub(hzx.mul(s01)).add(hxy.mul(F64x2::lo_lo(s23, s01)));
+        [f01, f23, f45]
+    }
+
+    /// The ten numbers `[m, h, ibar]` (`repr(C)`: a f64, a Vec3, a Sym3).
+    #[inline(always)]
+    fn as_array(&self) -> &[f64; 10] {
+        // SAFETY: repr(C) of m: f64, h: Vector3<f64> (repr(C) [f64; 3]) and ibar: Sym3
+        // (repr(C) [f64; 6]): ten contiguous f64, 80 bytes, alignment 8 (asserted below).
+        unsafe { &*(self as *const OriginInertia as *const [f64; 10]) }
     }
 
     /// The same inertia expressed in frame A, given `x = aMb` (self in B):
@@ -221,6 +262,25 @@ mod tests {
             let (h, h6) = (o.apply(&v), i.matrix() * nalgebra::Vector6::new(v.ang.x, v.ang.y, v.ang.z, v.lin.x, v.lin.y, v.lin.z));
             let h_ = nalgebra::Vector6::new(h.ang.x, h.ang.y, h.ang.z, h.lin.x, h.lin.y, h.lin.z);
             assert!((h_ - h6).abs().max() <= 1e-14 * (1.0 + h6.abs().max()), "apply: {h_} vs {h6}");
+        }
+    }
+
+    #[test]
+    fn paired_forms_match_the_plain_ones() {
+        // apply_pairs (CRBA's F = I^c S) and dot_pairs (its S_dᵀ F) against apply and dot
+        use crate::spatial::{dot_pairs, force_of_pairs, pairs};
+        let mut rng = Rng(0x94d049bb133111eb);
+        for i in samples(&mut rng) {
+            let o = world_inertia(&i, &rng.pose());
+            for _ in 0..5 {
+                let v = Motion::new(rng.vec3(1.0), rng.vec3(1.0));
+                let (f, fp) = (o.apply(&v), o.apply_pairs(&v));
+                let g = force_of_pairs(&fp);
+                let scale = 1.0 + f.ang.norm() + f.lin.norm();
+                assert!((g.ang - f.ang).norm() + (g.lin - f.lin).norm() <= 1e-14 * scale, "apply_pairs: {g:?} vs {f:?}");
+                let s = Motion::new(rng.vec3(1.0), rng.vec3(1.0));
+                assert!((dot_pairs(&pairs(s.as_array()), &fp) - s.dot(&f)).abs() <= 1e-14 * scale, "dot_pairs");
+            }
         }
     }
 
