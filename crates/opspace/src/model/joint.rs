@@ -266,13 +266,15 @@ impl Joint {
     #[inline(always)]
     pub fn transform_after(&self, parent: &Transform, q: &[f64]) -> (Transform, Transform) {
         let p = &self.placement;
-        match self.step {
+        // (cols and signs by reference: read where they are used, after the sin/cos call, with
+        // the range of `Column` known, so neither spilled across the call nor bounds-checked)
+        match &self.step {
             Step::Revolute { axis: AxisKind::X, cols, sign } => return self.revolute_step::<1, 2, 0>(parent, q, cols, sign),
             Step::Revolute { axis: AxisKind::Y, cols, sign } => return self.revolute_step::<2, 0, 1>(parent, q, cols, sign),
             Step::Revolute { cols, sign, .. } => return self.revolute_step::<0, 1, 2>(parent, q, cols, sign),
-            Step::RevoluteUnplaced { axis: AxisKind::X } => return self.revolute_step::<1, 2, 0>(parent, q, IDENTITY_COLS, [1.0; 3]),
-            Step::RevoluteUnplaced { axis: AxisKind::Y } => return self.revolute_step::<2, 0, 1>(parent, q, IDENTITY_COLS, [1.0; 3]),
-            Step::RevoluteUnplaced { .. } => return self.revolute_step::<0, 1, 2>(parent, q, IDENTITY_COLS, [1.0; 3]),
+            Step::RevoluteUnplaced { axis: AxisKind::X } => return self.revolute_step::<1, 2, 0>(parent, q, &IDENTITY_COLS, &[1.0; 3]),
+            Step::RevoluteUnplaced { axis: AxisKind::Y } => return self.revolute_step::<2, 0, 1>(parent, q, &IDENTITY_COLS, &[1.0; 3]),
+            Step::RevoluteUnplaced { .. } => return self.revolute_step::<0, 1, 2>(parent, q, &IDENTITY_COLS, &[1.0; 3]),
             Step::Other => {}
         }
         match self.kind {
@@ -296,7 +298,7 @@ impl Joint {
     /// [`Joint::transform_after`] of a [`Step::Revolute`] joint about e_K, (A, B, K) =
     /// (K + 1, K + 2, K) mod 3.
     #[inline(always)]
-    fn revolute_step<const A: usize, const B: usize, const K: usize>(&self, parent: &Transform, q: &[f64], cols: [Column; 3], sign: [f64; 3]) -> (Transform, Transform) {
+    fn revolute_step<const A: usize, const B: usize, const K: usize>(&self, parent: &Transform, q: &[f64], cols: &[Column; 3], sign: &[f64; 3]) -> (Transform, Transform) {
         let p = &self.placement;
         let (s, c) = q[self.idx_q].sin_cos();
         let pm = &p.rot.data.0;
