@@ -56,8 +56,10 @@ impl OriginInertia {
         let p = self.as_array(); // [m, hx, hy, hz, xx, yy, zz, xy, xz, yz]
         let v = v.as_array(); // [wx, wy, wz, vx, vy, vz]
         let (s01, s23, s45) = (ld(&v[0..2]), ld(&v[2..4]), ld(&v[4..6]));
-        let (m_hx, hxy, hyz, ixxyy, izzxy, ixzyz) = (ld(&p[0..2]), ld(&p[1..3]), ld(&p[2..4]), ld(&p[4..6]), ld(&p[6..8]), ld(&p[8..10]));
-        let hzx = F64x2::hi_lo(hyz, hxy);
+        // (the five aligned pairs only, as a composite sum stores them: a load across two of
+        // those stores cannot be forwarded from them and waits for both to reach the cache)
+        let (m_hx, hyz, ixxyy, izzxy, ixzyz) = (ld(&p[0..2]), ld(&p[2..4]), ld(&p[4..6]), ld(&p[6..8]), ld(&p[8..10]));
+        let (hxy, hzx) = (F64x2::hi_lo(m_hx, hyz), F64x2::hi_hi(hyz, m_hx));
         // (nx, ny) = (xx, yy)(wx, wy) + xy (wy, wx) + (xz, yz) wz + (hy, hz)(vz, vx) − (hz, hx)(vy, vz)
         let f01 = ixxyy
             .mul(s01)
