@@ -72,7 +72,7 @@ fn pass(
         Out::B => b.as_mut_slice(),
     };
     for (i, j) in model.joints.iter().enumerate() {
-        let x = j.transform(q);
+        let x = j.transform_inline(q);
         let (vp, ap) = match model.parent[i] {
             Some(p) => (vb[p], ab[p]),
             None => (Motion::zero(), a0),
@@ -159,7 +159,7 @@ pub fn gravity(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> R
     let DynamicsData { a: ab, f, g, .. } = dynamics;
     let g0 = -model.gravity;
     for (i, j) in model.joints.iter().enumerate() {
-        let x = j.transform(q);
+        let x = j.transform_inline(q);
         let ap = match model.parent[i] {
             Some(p) => ab[p].lin,
             None => g0,

@@ -312,6 +312,15 @@ impl Joint {
     /// `q` is the whole configuration vector.
     #[inline]
     pub fn transform(&self, q: &[f64]) -> Transform {
+        self.transform_inline(q)
+    }
+
+    /// [`Joint::transform`], always inlined: for RNEA's and the gravity pass's loops, which
+    /// read the pose at once (returned through the stack by a call, that read waited on the
+    /// callee's stores: Panda RNEA 0.91 of the time, gravity 0.98). Forward kinematics keeps
+    /// the call for its root joints (inlined there it ran 1.01–1.03 of the time).
+    #[inline(always)]
+    pub(crate) fn transform_inline(&self, q: &[f64]) -> Transform {
         let p = &self.placement;
         match self.kind {
             JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
