@@ -29,14 +29,23 @@ impl Model {
     /// [`QUATERNION_TOLERANCE`]; [`Error::Quaternion`] names the joint and the norm).
     #[inline(always)]
     pub fn check_q(&self, q: &[f64]) -> Result<()> {
-        // the common case inline (every q of a model without quaternions that is accepted:
-        // a length compare and one pass of products by zero, ~20 instructions for nq = 9);
-        // anything else (a wrong length, a non-finite entry, a quaternion to check) takes the
+        // an accepted q inline (a length compare, one pass of products by zero, ~20
+        // instructions for nq = 9, and the norms of the quaternions); a refused one takes the
         // full check, which says what is wrong
-        if q.len() == self.nq && self.quaternion_joints.is_empty() && all_finite(q) {
+        if q.len() == self.nq && all_finite(q) && (self.quaternion_joints.is_empty() || self.quaternions_unit(q)) {
             return Ok(());
         }
         self.check_q_full(q)
+    }
+
+    /// Whether every quaternion of `q` (nq entries) has a norm within [`QUATERNION_TOLERANCE`] of 1.
+    /// (Out of line: inlined, the test of an empty list cost Panda's FK 20 instructions.)
+    #[inline(never)]
+    fn quaternions_unit(&self, q: &[f64]) -> bool {
+        self.quaternion_joints.iter().all(|&b| match self.joints[b].quat_index() {
+            Some(i) => ((q[i] * q[i] + q[i + 1] * q[i + 1] + q[i + 2] * q[i + 2] + q[i + 3] * q[i + 3]).sqrt() - 1.0).abs() <= QUATERNION_TOLERANCE,
+            None => true,
+        })
     }
 
     /// [`Model::check_q`] in full.

@@ -310,15 +310,17 @@ impl Joint {
 
     /// `X_tree · X_J(q)`: the pose of the joint's body in its parent body.
     /// `q` is the whole configuration vector.
-    #[inline]
+    /// (Out of line: a call where it is not [`Joint::transform_inline`]d, as forward
+    /// kinematics' root joints had it; inlined there, Panda's FK ran 1.01–1.03 of the time and
+    /// Talos's 198 more instructions.)
+    #[inline(never)]
     pub fn transform(&self, q: &[f64]) -> Transform {
         self.transform_inline(q)
     }
 
     /// [`Joint::transform`], always inlined: for RNEA's and the gravity pass's loops, which
     /// read the pose at once (returned through the stack by a call, that read waited on the
-    /// callee's stores: Panda RNEA 0.91 of the time, gravity 0.98). Forward kinematics keeps
-    /// the call for its root joints (inlined there it ran 1.01–1.03 of the time).
+    /// callee's stores: Panda RNEA 0.91 of the time, gravity 0.98).
     #[inline(always)]
     pub(crate) fn transform_inline(&self, q: &[f64]) -> Transform {
         let p = &self.placement;
