@@ -266,13 +266,15 @@ impl Joint {
     #[inline(always)]
     pub fn transform_after(&self, parent: &Transform, q: &[f64]) -> (Transform, Transform) {
         let p = &self.placement;
-        match self.step {
+        // (cols and signs by reference: read where they are used, after the sin/cos call, with
+        // the range of `Column` known, so neither spilled across the call nor bounds-checked)
+        match &self.step {
             Step::Revolute { axis: AxisKind::X, cols, sign } => return self.revolute_step::<1, 2, 0>(parent, q, cols, sign),
             Step::Revolute { axis: AxisKind::Y, cols, sign } => return self.revolute_step::<2, 0, 1>(parent, q, cols, sign),
             Step::Revolute { cols, sign, .. } => return self.revolute_step::<0, 1, 2>(parent, q, cols, sign),
-            Step::RevoluteUnplaced { axis: AxisKind::X } => return self.revolute_step::<1, 2, 0>(parent, q, IDENTITY_COLS, [1.0; 3]),
-            Step::RevoluteUnplaced { axis: AxisKind::Y } => return self.revolute_step::<2, 0, 1>(parent, q, IDENTITY_COLS, [1.0; 3]),
-            Step::RevoluteUnplaced { .. } => return self.revolute_step::<0, 1, 2>(parent, q, IDENTITY_COLS, [1.0; 3]),
+            Step::RevoluteUnplaced { axis: AxisKind::X } => return self.revolute_step::<1, 2, 0>(parent, q, &IDENTITY_COLS, &[1.0; 3]),
+            Step::RevoluteUnplaced { axis: AxisKind::Y } => return self.revolute_step::<2, 0, 1>(parent, q, &IDENTITY_COLS, &[1.0; 3]),
+            Step::RevoluteUnplaced { .. } => return self.revolute_step::<0, 1, 2>(parent, q, &IDENTITY_COLS, &[1.0; 3]),
             Step::Other => {}
         }
         match self.kind {
@@ -296,7 +298,7 @@ impl Joint {
     /// [`Joint::transform_after`] of a [`Step::Revolute`] joint about e_K, (A, B, K) =
     /// (K + 1, K + 2, K) mod 3.
     #[inline(always)]
-    fn revolute_step<const A: usize, const B: usize, const K: usize>(&self, parent: &Transform, q: &[f64], cols: [Column; 3], sign: [f64; 3]) -> (Transform, Transform) {
+    fn revolute_step<const A: usize, const B: usize, const K: usize>(&self, parent: &Transform, q: &[f64], cols: &[Column; 3], sign: &[f64; 3]) -> (Transform, Transform) {
         let p = &self.placement;
         let (s, c) = q[self.idx_q].sin_cos();
         let pm = &p.rot.data.0;
@@ -308,8 +310,19 @@ impl Joint {
 
     /// `X_tree · X_J(q)`: the pose of the joint's body in its parent body.
     /// `q` is the whole configuration vector.
-    #[inline]
+    /// (Out of line: a call where it is not [`Joint::transform_inline`]d, as forward
+    /// kinematics' root joints had it; inlined there, Panda's FK ran 1.01–1.03 of the time and
+    /// Talos's 198 more instructions.)
+    #[inline(never)]
     pub fn transform(&self, q: &[f64]) -> Transform {
+        self.transform_inline(q)
+    }
+
+    /// [`Joint::transform`], always inlined: for RNEA's and the gravity pass's loops, which
+    /// read the pose at once (returned through the stack by a call, that read waited on the
+    /// callee's stores: Panda RNEA 0.91 of the time, gravity 0.98).
+    #[inline(always)]
+    pub(crate) fn transform_inline(&self, q: &[f64]) -> Transform {
         let p = &self.placement;
         match self.kind {
             JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
