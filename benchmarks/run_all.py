@@ -410,8 +410,9 @@ def report(info, flags, times, conv, instr, py_rows, batch_rows, tick_rows, roun
                  "and the faster is used. The ratio is the median over rounds of each round's ratio (opspace / the "
                  "faster Pinocchio build of that round), with the range over rounds in brackets: a range that "
                  "straddles 1 means the two are not distinguishable on this machine. Instruction counts "
-                 "(callgrind, per call, load-independent) count a `rep stosb` memset once per byte, which "
-                 "inflates opspace's CRBA (it zeroes A each call).\n")
+                 "(callgrind, per call, load-independent) count a `rep stosb` memset or `rep movsb` copy once "
+                 "per byte (opspace's CRBA writes only A's non-zero pattern; its zeros are written once, "
+                 "at set-up).\n")
         L.append("MuJoCo column (benchmarks/mujoco_c/bench.c, the `mujoco` wheel's libmujoco, "
                  f"MuJoCo {info.get('mujoco', '?')}): the same URDF compiled by MuJoCo's URDF parser (meshes dropped, static "
                  "bodies fused, a site at the task frame, a free joint for Talos; no damping, friction loss or "
