@@ -1,0 +1,172 @@
+//! Two f64 lanes (SSE2 on x86-64, two scalars elsewhere) and spatial vectors as lane pairs:
+//! for the few kernels whose products the compiler does not pair by itself.
+
+use super::{Force, Vec3};
+
+/// Two f64 lanes for the few kernels whose products the compiler does not pair by itself
+/// (CRBA's `Sᵀ F`, the world inertia): SSE2 on x86-64 (part of its baseline: no run-time
+/// dispatch), two scalars elsewhere. The same operations lane by lane on both.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct F64x2(#[cfg(target_arch = "x86_64")] std::arch::x86_64::__m128d, #[cfg(not(target_arch = "x86_64"))] [f64; 2]);
+
+#[cfg(target_arch = "x86_64")]
+mod lanes_x86 {
+    // SAFETY (every `unsafe` below): the SSE2 intrinsics are in every x86-64 target (its
+    // baseline), and the one load reads two f64 of a slice checked to hold them.
+    use super::F64x2;
+    use std::arch::x86_64::*;
+    impl F64x2 {
+        #[inline(always)]
+        pub(crate) fn load(p: &[f64]) -> Self {
+            assert!(p.len() >= 2);
+            F64x2(unsafe { _mm_loadu_pd(p.as_ptr()) })
+        }
+        /// `(lo, hi)`.
+        #[inline(always)]
+        pub(crate) fn new(lo: f64, hi: f64) -> Self {
+            F64x2(unsafe { _mm_set_pd(hi, lo) })
+        }
+        #[inline(always)]
+        pub(crate) fn splat(x: f64) -> Self {
+            F64x2(unsafe { _mm_set1_pd(x) })
+        }
+        #[inline(always)]
+        pub(crate) fn mul(self, o: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_mul_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        pub(crate) fn add(self, o: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_add_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        pub(crate) fn sub(self, o: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_sub_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        pub(crate) fn lo(self) -> f64 {
+            unsafe { _mm_cvtsd_f64(self.0) }
+        }
+        #[inline(always)]
+        pub(crate) fn hi(self) -> f64 {
+            unsafe { _mm_cvtsd_f64(_mm_unpackhi_pd(self.0, self.0)) }
+        }
+        /// `(hi, lo)`.
+        #[inline(always)]
+        pub(crate) fn swap(self) -> F64x2 {
+            F64x2(unsafe { _mm_shuffle_pd::<1>(self.0, self.0) })
+        }
+        /// lo + hi.
+        #[inline(always)]
+        pub(crate) fn sum(self) -> f64 {
+            unsafe { _mm_cvtsd_f64(_mm_add_sd(self.0, _mm_unpackhi_pd(self.0, self.0))) }
+        }
+        /// `(self.lo + o.lo, self.hi)`.
+        #[inline(always)]
+        pub(crate) fn add_lo(self, o: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_add_sd(self.0, o.0) })
+        }
+        /// `(a.lo, b.lo)`.
+        #[inline(always)]
+        pub(crate) fn lo_lo(a: F64x2, b: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_unpacklo_pd(a.0, b.0) })
+        }
+        /// `(a.hi, b.hi)`.
+        #[inline(always)]
+        pub(crate) fn hi_hi(a: F64x2, b: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_unpackhi_pd(a.0, b.0) })
+        }
+        /// `(a.lo, b.hi)`.
+        #[inline(always)]
+        pub(crate) fn lo_hi(a: F64x2, b: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_shuffle_pd::<2>(a.0, b.0) })
+        }
+        /// `(a.hi, b.lo)`.
+        #[inline(always)]
+        pub(crate) fn hi_lo(a: F64x2, b: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_shuffle_pd::<1>(a.0, b.0) })
+        }
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+impl F64x2 {
+    #[inline(always)]
+    pub(crate) fn load(p: &[f64]) -> Self {
+        F64x2([p[0], p[1]])
+    }
+    #[inline(always)]
+    pub(crate) fn new(lo: f64, hi: f64) -> Self {
+        F64x2([lo, hi])
+    }
+    #[inline(always)]
+    pub(crate) fn splat(x: f64) -> Self {
+        F64x2([x, x])
+    }
+    #[inline(always)]
+    pub(crate) fn mul(self, o: F64x2) -> F64x2 {
+        F64x2([self.0[0] * o.0[0], self.0[1] * o.0[1]])
+    }
+    #[inline(always)]
+    pub(crate) fn add(self, o: F64x2) -> F64x2 {
+        F64x2([self.0[0] + o.0[0], self.0[1] + o.0[1]])
+    }
+    #[inline(always)]
+    pub(crate) fn sub(self, o: F64x2) -> F64x2 {
+        F64x2([self.0[0] - o.0[0], self.0[1] - o.0[1]])
+    }
+    #[inline(always)]
+    pub(crate) fn lo(self) -> f64 {
+        self.0[0]
+    }
+    #[inline(always)]
+    pub(crate) fn hi(self) -> f64 {
+        self.0[1]
+    }
+    #[inline(always)]
+    pub(crate) fn swap(self) -> F64x2 {
+        F64x2([self.0[1], self.0[0]])
+    }
+    #[inline(always)]
+    pub(crate) fn sum(self) -> f64 {
+        self.0[0] + self.0[1]
+    }
+    #[inline(always)]
+    pub(crate) fn add_lo(self, o: F64x2) -> F64x2 {
+        F64x2([self.0[0] + o.0[0], self.0[1]])
+    }
+    #[inline(always)]
+    pub(crate) fn lo_lo(a: F64x2, b: F64x2) -> F64x2 {
+        F64x2([a.0[0], b.0[0]])
+    }
+    #[inline(always)]
+    pub(crate) fn hi_hi(a: F64x2, b: F64x2) -> F64x2 {
+        F64x2([a.0[1], b.0[1]])
+    }
+    #[inline(always)]
+    pub(crate) fn lo_hi(a: F64x2, b: F64x2) -> F64x2 {
+        F64x2([a.0[0], b.0[1]])
+    }
+    #[inline(always)]
+    pub(crate) fn hi_lo(a: F64x2, b: F64x2) -> F64x2 {
+        F64x2([a.0[1], b.0[0]])
+    }
+}
+
+/// A spatial vector's six numbers as three lane pairs `(0, 1)`, `(2, 3)`, `(4, 5)`.
+#[inline(always)]
+pub(crate) fn pairs(a: &[f64; 6]) -> [F64x2; 3] {
+    [F64x2::load(&a[0..2]), F64x2::load(&a[2..4]), F64x2::load(&a[4..6])]
+}
+
+/// The force whose lane pairs ([`pairs`]) are `p`.
+#[inline(always)]
+pub(crate) fn force_of_pairs(p: &[F64x2; 3]) -> Force {
+    Force { ang: Vec3::new(p[0].lo(), p[0].hi(), p[1].lo()), lin: Vec3::new(p[1].hi(), p[2].lo(), p[2].hi()) }
+}
+
+/// `a · b` of two spatial vectors given as lane pairs ([`pairs`]): the lanes summed
+/// `(a₀b₀ + a₂b₂ + a₄b₄) + (a₁b₁ + a₃b₃ + a₅b₅)` (the value of [`super::Motion::dot`] to round-off).
+#[inline(always)]
+pub(crate) fn dot_pairs(a: &[F64x2; 3], b: &[F64x2; 3]) -> f64 {
+    a[0].mul(b[0]).add(a[1].mul(b[1])).add(a[2].mul(b[2])).sum()
+}
