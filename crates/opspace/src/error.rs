@@ -78,12 +78,13 @@ pub fn check_vector(what: &str, x: &[f64], n: usize) -> Result<()> {
     check_finite(what, x)
 }
 
-/// Checks that every entry of `x` is finite.
-#[inline]
-pub fn check_finite(what: &str, x: &[f64]) -> Result<()> {
-    // v · 0 is ±0 for a finite v and NaN otherwise, so a sum of them is NaN iff some entry is
-    // NaN or infinite: one fast pass, in four independent sums (one sequential chain of adds
-    // was 4 cycles per entry of latency; four chains vectorise and overlap)
+/// Whether every entry of `x` is finite: v · 0 is ±0 for a finite v and NaN otherwise, so a
+/// sum of them is 0 iff all are finite. One pass without branches, in four independent sums
+/// (one sequential chain of adds was 4 cycles per entry of latency; four chains vectorise and
+/// overlap). The one finiteness predicate of the crate: `check_finite`, `Model::check_q`, the
+/// task Jacobian's check.
+#[inline(always)]
+pub(crate) fn all_finite(x: &[f64]) -> bool {
     let mut acc = [0.0f64; 4];
     let mut chunks = x.chunks_exact(4);
     for c in &mut chunks {
@@ -91,8 +92,13 @@ pub fn check_finite(what: &str, x: &[f64]) -> Result<()> {
             acc[k] += c[k] * 0.0;
         }
     }
-    let s = chunks.remainder().iter().fold((acc[0] + acc[1]) + (acc[2] + acc[3]), |s, v| s + v * 0.0);
-    if s == 0.0 {
+    chunks.remainder().iter().fold((acc[0] + acc[1]) + (acc[2] + acc[3]), |s, v| s + v * 0.0) == 0.0
+}
+
+/// Checks that every entry of `x` is finite.
+#[inline]
+pub fn check_finite(what: &str, x: &[f64]) -> Result<()> {
+    if all_finite(x) {
         return Ok(());
     }
     let (index, &value) = x.iter().enumerate().find(|(_, v)| !v.is_finite()).expect("a non-finite entry");

@@ -9,21 +9,6 @@ use crate::rng::Rng;
 /// ball joints); a quaternion further off is refused, never used.
 pub const QUATERNION_TOLERANCE: f64 = 1e-6;
 
-/// Whether every entry of `x` is finite: `v · 0` is ±0 for a finite v and NaN otherwise, so
-/// a sum of them is 0 iff all are finite (two independent sums, which pair into one packed
-/// product and sum per two entries).
-#[inline(always)]
-fn all_finite(x: &[f64]) -> bool {
-    let mut acc = [0.0f64; 2];
-    let mut pairs = x.chunks_exact(2);
-    for c in &mut pairs {
-        acc[0] += c[0] * 0.0;
-        acc[1] += c[1] * 0.0;
-    }
-    let rest = pairs.remainder().iter().fold(0.0, |s, v| s + v * 0.0);
-    acc[0] + acc[1] + rest == 0.0
-}
-
 impl Model {
     /// Checks that `q` has nq finite entries and unit quaternions (within
     /// [`QUATERNION_TOLERANCE`]; [`Error::Quaternion`] names the joint and the norm).
@@ -32,7 +17,7 @@ impl Model {
         // an accepted q inline (a length compare, one pass of products by zero, ~20
         // instructions for nq = 9, and the norms of the quaternions); a refused one takes the
         // full check, which says what is wrong
-        if q.len() == self.nq && all_finite(q) && (self.quaternion_joints.is_empty() || self.quaternions_unit(q)) {
+        if q.len() == self.nq && crate::error::all_finite(q) && (self.quaternion_joints.is_empty() || self.quaternions_unit(q)) {
             return Ok(());
         }
         self.check_q_full(q)

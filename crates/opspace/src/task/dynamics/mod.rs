@@ -242,24 +242,15 @@ pub(crate) fn check_task<S: Storage<f64, Dyn, Dyn>>(factor: &AFactor, j: &Matrix
             format!("({}, {}) (TaskDynamics::new/resize)", out.m, out.n),
         ));
     }
-    // (x · 0 is 0 for finite x, NaN otherwise: one pass without branches, on the slice when
-    // the storage is contiguous, the usual case, in four independent sums: one chain of 6 nv
-    // dependent additions would take longer than the Λ⁻¹ it guards)
-    let s: f64 = if j.data.is_contiguous() {
+    // (one pass without branches, on the slice when the storage is contiguous, the usual case:
+    // one chain of 6 nv dependent additions would take longer than the Λ⁻¹ it guards)
+    let finite = if j.data.is_contiguous() {
         // SAFETY: a contiguous storage holds exactly nrows · ncols entries
-        let x = unsafe { j.data.as_slice_unchecked() };
-        let mut acc = [0.0f64; 4];
-        let mut quads = x.chunks_exact(4);
-        for c in &mut quads {
-            for (a, v) in acc.iter_mut().zip(c) {
-                *a += v * 0.0;
-            }
-        }
-        quads.remainder().iter().fold(acc[0] + acc[1] + acc[2] + acc[3], |a, v| a + v * 0.0)
+        crate::error::all_finite(unsafe { j.data.as_slice_unchecked() })
     } else {
-        j.iter().map(|x| x * 0.0).sum()
+        j.iter().all(|x| x.is_finite())
     };
-    if s != 0.0 {
+    if !finite {
         if let Some((index, &value)) = j.iter().enumerate().find(|(_, x)| !x.is_finite()) {
             return Err(Error::NonFinite { what: "task Jacobian".into(), index, value });
         }
