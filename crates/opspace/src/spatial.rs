@@ -357,6 +357,8 @@ spatial_vector_ops!(Force);
 spatial_array!(Force);
 
 mod lanes;
+mod trig;
+pub use trig::{sin_cos_each, FAST_RANGE};
 pub(crate) use lanes::{dot_pairs, force_of_pairs, pairs, F64x2};
 
 /// A symmetric 3 × 3 matrix by its six distinct entries: the diagonal, then the entries

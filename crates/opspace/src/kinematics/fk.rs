@@ -4,7 +4,7 @@
 use super::KinematicsData;
 use crate::error::Result;
 use crate::model::{Joint, Model};
-use crate::spatial::{Motion, Transform, Vec3};
+use crate::spatial::{sin_cos_each, Motion, Transform, Vec3};
 
 /// One body of the forward pass: `liMi = X_tree · X_J(q_i)` and the pose in B (world
 /// axes, origin at body 0's origin), `bMi = bM_λ(i) · liMi` (the parent's entry must be
@@ -21,10 +21,18 @@ pub(crate) fn body_pose(model: &Model, i: usize, q: &[f64], kin: &mut Kinematics
 /// [`body_pose`] of body `i` (joint `j`, parent `parent`) into the slices of poses.
 #[inline(always)]
 fn pose_into(j: &Joint, parent: Option<usize>, i: usize, q: &[f64], li_m_i: &mut [Transform], b_m_i: &mut [Transform], base: &mut Vec3) -> Transform {
+    let (s, c) = if j.kind.is_rotation() { q[j.idx_q].sin_cos() } else { (0.0, 1.0) };
+    pose_into_sin_cos(j, parent, i, q, li_m_i, b_m_i, base, s, c)
+}
+
+/// [`pose_into`] given the joint angle's `(sin, cos)`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pose_into_sin_cos(j: &Joint, parent: Option<usize>, i: usize, q: &[f64], li_m_i: &mut [Transform], b_m_i: &mut [Transform], base: &mut Vec3, s: f64, c: f64) -> Transform {
     let (li, b) = match parent {
-        Some(p) => j.transform_after(&b_m_i[p], q),
+        Some(p) => j.transform_after_sin_cos(&b_m_i[p], q, s, c),
         None => {
-            let li = j.transform(q);
+            let li = j.transform_sin_cos(q, s, c);
             if i == 0 {
                 *base = li.trans;
             }
@@ -62,9 +70,33 @@ pub fn forward_kinematics(model: &Model, data: &mut impl AsMut<KinematicsData>, 
 /// indexes them without bounds checks.
 #[inline(always)]
 fn poses_below(model: &Model, n: usize, q: &[f64], kin: &mut KinematicsData) {
-    let (joints, parents, li_m_i, b_m_i) = (&model.joints[..n], &model.parent[..n], &mut kin.li_m_i[..n], &mut kin.b_m_i[..n]);
-    for i in 0..n {
-        pose_into(&joints[i], parents[i], i, q, li_m_i, b_m_i, &mut kin.base);
+    poses_along(model, n, |k| k, q, kin);
+}
+
+/// [`body_pose`] of bodies `body(0), …, body(n − 1)`, in that order (each body's parent
+/// before it). The joint angles' sines and cosines come first, sixteen at a time,
+/// from [`sin_cos_each`], two per SIMD instruction, where the standard library's
+/// `sin_cos` is two calls per joint that also keep the pass's values on the stack
+/// across them (Panda FK: 2 427 → 2 059 instructions per call).
+#[inline(always)]
+fn poses_along(model: &Model, n: usize, body: impl Fn(usize) -> usize, q: &[f64], kin: &mut KinematicsData) {
+    const CHUNK: usize = 16;
+    let nb = model.nbodies();
+    let (joints, parents, li_m_i, b_m_i) = (&model.joints[..nb], &model.parent[..nb], &mut kin.li_m_i[..nb], &mut kin.b_m_i[..nb]);
+    let (mut s, mut c) = ([0.0; CHUNK], [0.0; CHUNK]);
+    let mut start = 0;
+    while start < n {
+        let m = CHUNK.min(n - start);
+        let angle = |k: usize| {
+            let j = &joints[body(start + k)];
+            if j.kind.is_rotation() { q[j.idx_q] } else { 0.0 }
+        };
+        sin_cos_each(m, angle, &mut s[..m], &mut c[..m]);
+        for k in 0..m {
+            let i = body(start + k);
+            pose_into_sin_cos(&joints[i], parents[i], i, q, li_m_i, b_m_i, &mut kin.base, s[k], c[k]);
+        }
+        start += m;
     }
 }
 
@@ -104,9 +136,7 @@ pub fn forward_kinematics_support(model: &Model, data: &mut impl AsMut<Kinematic
     if (n == 0 || path[n - 1] != 0) && model.nbodies() > 0 {
         body_pose(model, 0, q, data); // B's origin: body 0 is in another tree (or none)
     }
-    for &i in path[..n].iter().rev() {
-        body_pose(model, i, q, data);
-    }
+    poses_along(model, n, |k| path[n - 1 - k], q, data);
     Ok(())
 }
 

@@ -98,6 +98,12 @@ impl JointKind {
             JointKind::Fixed | JointKind::Floating | JointKind::Ball => None,
         }
     }
+    /// Whether the joint turns by one angle (revolute or continuous): the joints whose
+    /// transform takes `(sin q_i, cos q_i)`.
+    #[inline(always)]
+    pub fn is_rotation(&self) -> bool {
+        matches!(self, JointKind::Revolute { .. } | JointKind::Continuous { .. })
+    }
     /// Whether the kind has finite position limits to read from a description
     /// (revolute and prismatic joints).
     pub fn has_position_limits(&self) -> bool {
@@ -265,21 +271,34 @@ impl Joint {
     /// Same result to round-off.
     #[inline(always)]
     pub fn transform_after(&self, parent: &Transform, q: &[f64]) -> (Transform, Transform) {
+        // (the sin/cos call inside the branch of the joints that need it, so that the
+        // other kinds' code does not keep its values across it)
+        if self.kind.is_rotation() {
+            let (s, c) = q[self.idx_q].sin_cos();
+            self.transform_after_sin_cos(parent, q, s, c)
+        } else {
+            self.transform_after_sin_cos(parent, q, 0.0, 1.0)
+        }
+    }
+
+    /// [`Joint::transform_after`] given `(s, c) = (sin q_i, cos q_i)` of a revolute or
+    /// continuous joint's angle (ignored for other kinds).
+    #[inline(always)]
+    pub(crate) fn transform_after_sin_cos(&self, parent: &Transform, q: &[f64], s: f64, c: f64) -> (Transform, Transform) {
         let p = &self.placement;
         // (cols and signs by reference: read where they are used, after the sin/cos call, with
         // the range of `Column` known, so neither spilled across the call nor bounds-checked)
         match &self.step {
-            Step::Revolute { axis: AxisKind::X, cols, sign } => return self.revolute_step::<1, 2, 0>(parent, q, cols, sign),
-            Step::Revolute { axis: AxisKind::Y, cols, sign } => return self.revolute_step::<2, 0, 1>(parent, q, cols, sign),
-            Step::Revolute { cols, sign, .. } => return self.revolute_step::<0, 1, 2>(parent, q, cols, sign),
-            Step::RevoluteUnplaced { axis: AxisKind::X } => return self.revolute_step::<1, 2, 0>(parent, q, &IDENTITY_COLS, &[1.0; 3]),
-            Step::RevoluteUnplaced { axis: AxisKind::Y } => return self.revolute_step::<2, 0, 1>(parent, q, &IDENTITY_COLS, &[1.0; 3]),
-            Step::RevoluteUnplaced { .. } => return self.revolute_step::<0, 1, 2>(parent, q, &IDENTITY_COLS, &[1.0; 3]),
+            Step::Revolute { axis: AxisKind::X, cols, sign } => return self.revolute_step::<1, 2, 0>(parent, cols, sign, s, c),
+            Step::Revolute { axis: AxisKind::Y, cols, sign } => return self.revolute_step::<2, 0, 1>(parent, cols, sign, s, c),
+            Step::Revolute { cols, sign, .. } => return self.revolute_step::<0, 1, 2>(parent, cols, sign, s, c),
+            Step::RevoluteUnplaced { axis: AxisKind::X } => return self.revolute_step::<1, 2, 0>(parent, &IDENTITY_COLS, &[1.0; 3], s, c),
+            Step::RevoluteUnplaced { axis: AxisKind::Y } => return self.revolute_step::<2, 0, 1>(parent, &IDENTITY_COLS, &[1.0; 3], s, c),
+            Step::RevoluteUnplaced { .. } => return self.revolute_step::<0, 1, 2>(parent, &IDENTITY_COLS, &[1.0; 3], s, c),
             Step::Other => {}
         }
         match self.kind {
             JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
-                let (s, c) = q[self.idx_q].sin_cos();
                 let li = Transform { rot: rotate_about(&p.rot, self.axis_kind, &axis, s, c), trans: p.trans };
                 let placed = self.placement_rotation.after(&parent.rot, &p.rot);
                 (li, Transform { rot: rotate_about(&placed, self.axis_kind, &axis, s, c), trans: parent.rot * p.trans + parent.trans })
@@ -298,9 +317,8 @@ impl Joint {
     /// [`Joint::transform_after`] of a [`Step::Revolute`] joint about e_K, (A, B, K) =
     /// (K + 1, K + 2, K) mod 3.
     #[inline(always)]
-    fn revolute_step<const A: usize, const B: usize, const K: usize>(&self, parent: &Transform, q: &[f64], cols: &[Column; 3], sign: &[f64; 3]) -> (Transform, Transform) {
+    fn revolute_step<const A: usize, const B: usize, const K: usize>(&self, parent: &Transform, cols: &[Column; 3], sign: &[f64; 3], s: f64, c: f64) -> (Transform, Transform) {
         let p = &self.placement;
-        let (s, c) = q[self.idx_q].sin_cos();
         let pm = &p.rot.data.0;
         let li = Transform { rot: mix::<A, B, K>(&pm[A], &pm[B], &pm[K], [1.0; 3], s, c), trans: p.trans };
         let m = &parent.rot.data.0;
@@ -323,10 +341,21 @@ impl Joint {
     /// callee's stores: Panda RNEA 0.91 of the time, gravity 0.98).
     #[inline(always)]
     pub(crate) fn transform_inline(&self, q: &[f64]) -> Transform {
+        if self.kind.is_rotation() {
+            let (s, c) = q[self.idx_q].sin_cos();
+            self.transform_sin_cos(q, s, c)
+        } else {
+            self.transform_sin_cos(q, 0.0, 1.0)
+        }
+    }
+
+    /// [`Joint::transform`] given `(s, c) = (sin q_i, cos q_i)` of a revolute or
+    /// continuous joint's angle (ignored for other kinds).
+    #[inline(always)]
+    pub(crate) fn transform_sin_cos(&self, q: &[f64], s: f64, c: f64) -> Transform {
         let p = &self.placement;
         match self.kind {
             JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
-                let (s, c) = q[self.idx_q].sin_cos();
                 Transform { rot: rotate_about(&p.rot, self.axis_kind, &axis, s, c), trans: p.trans }
             }
             JointKind::Prismatic { axis } => Transform { rot: p.rot, trans: p.trans + p.rot * (axis * q[self.idx_q]) },

@@ -85,6 +85,35 @@ mod lanes_x86 {
         pub(crate) fn hi_lo(a: F64x2, b: F64x2) -> F64x2 {
             F64x2(unsafe { _mm_shuffle_pd::<1>(a.0, b.0) })
         }
+        /// The bits of `self` and `o`, lane by lane.
+        #[inline(always)]
+        pub(crate) fn and(self, o: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_and_pd(self.0, o.0) })
+        }
+        /// The bits of `o` where `self`'s are clear, lane by lane.
+        #[inline(always)]
+        pub(crate) fn and_not(self, o: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_andnot_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        pub(crate) fn or(self, o: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_or_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        pub(crate) fn xor(self, o: F64x2) -> F64x2 {
+            F64x2(unsafe { _mm_xor_pd(self.0, o.0) })
+        }
+        /// All 64 bits set in the lanes whose bit 0 is set, clear in the others.
+        #[inline(always)]
+        pub(crate) fn bit0_mask(self) -> F64x2 {
+            // bit 0 to bit 63, spread over the high 32 bits, the high half copied to the low
+            F64x2(unsafe { _mm_castsi128_pd(_mm_shuffle_epi32::<0b11_11_01_01>(_mm_srai_epi32::<31>(_mm_slli_epi64::<63>(_mm_castpd_si128(self.0))))) })
+        }
+        /// Bit 1 of each lane moved to bit 63 (the sign), every other bit clear.
+        #[inline(always)]
+        pub(crate) fn bit1_to_sign(self) -> F64x2 {
+            F64x2(unsafe { _mm_castsi128_pd(_mm_slli_epi64::<63>(_mm_srli_epi64::<1>(_mm_castpd_si128(self.0)))) })
+        }
     }
 }
 
@@ -149,6 +178,34 @@ impl F64x2 {
     #[inline(always)]
     pub(crate) fn hi_lo(a: F64x2, b: F64x2) -> F64x2 {
         F64x2([a.0[1], b.0[0]])
+    }
+    #[inline(always)]
+    fn bits(self, o: F64x2, f: impl Fn(u64, u64) -> u64) -> F64x2 {
+        F64x2([f64::from_bits(f(self.0[0].to_bits(), o.0[0].to_bits())), f64::from_bits(f(self.0[1].to_bits(), o.0[1].to_bits()))])
+    }
+    #[inline(always)]
+    pub(crate) fn and(self, o: F64x2) -> F64x2 {
+        self.bits(o, |a, b| a & b)
+    }
+    #[inline(always)]
+    pub(crate) fn and_not(self, o: F64x2) -> F64x2 {
+        self.bits(o, |a, b| !a & b)
+    }
+    #[inline(always)]
+    pub(crate) fn or(self, o: F64x2) -> F64x2 {
+        self.bits(o, |a, b| a | b)
+    }
+    #[inline(always)]
+    pub(crate) fn xor(self, o: F64x2) -> F64x2 {
+        self.bits(o, |a, b| a ^ b)
+    }
+    #[inline(always)]
+    pub(crate) fn bit0_mask(self) -> F64x2 {
+        self.bits(self, |a, _| 0u64.wrapping_sub(a & 1))
+    }
+    #[inline(always)]
+    pub(crate) fn bit1_to_sign(self) -> F64x2 {
+        self.bits(self, |a, _| (a & 2) << 62)
     }
 }
 
