@@ -163,6 +163,15 @@ impl Transform {
     pub fn new(rot: Mat3, trans: Vec3) -> Self {
         Self { rot, trans }
     }
+    /// `*dst = *self`, each column of R and t written as a [`Col3`] (the pieces in which
+    /// the forward passes read a parent's pose).
+    #[inline(always)]
+    pub(crate) fn store_columns(&self, dst: &mut Transform) {
+        for c in 0..3 {
+            Col3::load(&self.rot.data.0[c]).store(&mut dst.rot.data.0[c]);
+        }
+        Col3::load(&self.trans.data.0[0]).store(&mut dst.trans.data.0[0]);
+    }
     /// URDF `<origin xyz rpy>`.
     pub fn from_xyz_rpy(xyz: [f64; 3], rpy_: [f64; 3]) -> Self {
         Self { rot: rpy(rpy_[0], rpy_[1], rpy_[2]), trans: Vec3::new(xyz[0], xyz[1], xyz[2]) }
@@ -359,7 +368,7 @@ spatial_array!(Force);
 mod lanes;
 mod trig;
 pub use trig::{sin_cos_each, FAST_RANGE};
-pub(crate) use lanes::{dot_pairs, force_of_pairs, pairs, F64x2};
+pub(crate) use lanes::{dot_pairs, force_of_pairs, pairs, Col3, F64x2};
 
 /// A symmetric 3 × 3 matrix by its six distinct entries: the diagonal, then the entries
 /// below it, `[xx, yy, zz, xy, xz, yz]` (so that [`crate::dynamics::OriginInertia`] is

@@ -29,19 +29,20 @@ fn pose_into(j: &Joint, parent: Option<usize>, i: usize, q: &[f64], li_m_i: &mut
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn pose_into_sin_cos(j: &Joint, parent: Option<usize>, i: usize, q: &[f64], li_m_i: &mut [Transform], b_m_i: &mut [Transform], base: &mut Vec3, s: f64, c: f64) -> Transform {
-    let (li, b) = match parent {
-        Some(p) => j.transform_after_sin_cos(&b_m_i[p], q, s, c),
+    let (before, rest) = b_m_i.split_at_mut(i);
+    let b = &mut rest[0];
+    match parent {
+        Some(p) => j.place_after_sin_cos(&before[p], q, s, c, &mut li_m_i[i], b),
         None => {
             let li = j.transform_sin_cos(q, s, c);
             if i == 0 {
                 *base = li.trans;
             }
-            (li, Transform { rot: li.rot, trans: li.trans - *base })
+            li.store_columns(&mut li_m_i[i]);
+            Transform { rot: li.rot, trans: li.trans - *base }.store_columns(b);
         }
-    };
-    li_m_i[i] = li;
-    b_m_i[i] = b;
-    b
+    }
+    *b
 }
 
 /// One body of the velocity recursion, given the joint's velocity `vj = S_i q̇_i` (world

@@ -3,7 +3,7 @@
 //! forms for coordinate axes).
 
 use super::JointKind;
-use crate::spatial::{rotation_sin_cos, Mat3, Vec3};
+use crate::spatial::{rotation_sin_cos, Col3, Mat3, Vec3};
 use nalgebra::ArrayStorage;
 
 /// Which coordinate axis a revolute or prismatic axis is, for cheap kernels.
@@ -47,12 +47,21 @@ pub(crate) fn rotate_about(r: &Mat3, kind: AxisKind, axis: &Vec3, s: f64, c: f64
 /// and 6 sums on scalars, one product-and-sum deep after the inputs.
 #[inline(always)]
 pub(crate) fn mix<const A: usize, const B: usize, const K: usize>(ra: &[f64; 3], rb: &[f64; 3], rk: &[f64; 3], g: [f64; 3], s: f64, c: f64) -> Mat3 {
+    let m = mix_columns::<A, B, K>(ra, rb, rk, g, s, c);
+    Mat3::from_array_storage(ArrayStorage([m[0].array(), m[1].array(), m[2].array()]))
+}
+
+/// [`mix`]'s columns, each as a [`Col3`] (loaded and computed in the pieces in which the
+/// forward pass stores them).
+#[inline(always)]
+pub(crate) fn mix_columns<const A: usize, const B: usize, const K: usize>(ra: &[f64; 3], rb: &[f64; 3], rk: &[f64; 3], g: [f64; 3], s: f64, c: f64) -> [Col3; 3] {
     let (ca, sa, cb, sb) = (g[0] * c, g[0] * s, g[1] * c, g[1] * s);
-    let mut out = [[0.0; 3]; 3];
-    out[A] = [ra[0] * ca + rb[0] * sb, ra[1] * ca + rb[1] * sb, ra[2] * ca + rb[2] * sb];
-    out[B] = [rb[0] * cb - ra[0] * sa, rb[1] * cb - ra[1] * sa, rb[2] * cb - ra[2] * sa];
-    out[K] = [rk[0] * g[2], rk[1] * g[2], rk[2] * g[2]];
-    Mat3::from_array_storage(ArrayStorage(out))
+    let (ra, rb, rk) = (Col3::load(ra), Col3::load(rb), Col3::load(rk));
+    let k = rk.scale(g[2]);
+    let mut out = [k; 3];
+    out[A] = ra.scale(ca).add(rb.scale(sb));
+    out[B] = rb.scale(cb).sub(ra.scale(sa));
+    out
 }
 
 /// The world direction `R a` of a joint axis `a` (R: the body's world rotation), a column
@@ -182,14 +191,11 @@ pub(crate) fn classify_offset(t: &Vec3) -> Offset {
 impl Offset {
     /// `r t + o`, where `self` classifies `t`.
     #[inline(always)]
-    pub(crate) fn apply(self, r: &Mat3, t: &Vec3, o: &Vec3) -> Vec3 {
+    pub(crate) fn apply(self, r: &Mat3, t: &Vec3, o: &Vec3) -> Col3 {
         match self {
-            Offset::Zero => *o,
-            Offset::Along(k, tk) => {
-                let c = &r.data.0[k as usize];
-                Vec3::new(o[0] + c[0] * tk, o[1] + c[1] * tk, o[2] + c[2] * tk)
-            }
-            Offset::General => r * t + o,
+            Offset::Zero => Col3::load(&o.data.0[0]),
+            Offset::Along(k, tk) => Col3::load(&o.data.0[0]).add(Col3::load(&r.data.0[k as usize]).scale(tk)),
+            Offset::General => Col3::load(&(r * t + o).data.0[0]),
         }
     }
 }

@@ -21,11 +21,11 @@
 
 pub use super::axis::{AxisKind, Column, PlacementRotation};
 pub(crate) use super::axis::{classify_axis, classify_rotation};
-use super::axis::{classify_offset, mix, step, Offset, Step};
+use super::axis::{classify_offset, mix_columns, step, Offset, Step};
 use super::axis::{rotate_about, world_axis};
 use crate::error::{Error, Result};
 use crate::rng::Rng;
-use crate::spatial::{log_so3, quat_exp, quat_mul, quat_to_rot, Force, Motion, Transform, Vec3};
+use crate::spatial::{log_so3, quat_exp, quat_mul, quat_to_rot, Col3, Force, Motion, Transform, Vec3};
 
 /// The columns of the identity permutation.
 const IDENTITY_COLS: [Column; 3] = [Column::C0, Column::C1, Column::C2];
@@ -285,45 +285,63 @@ impl Joint {
     /// continuous joint's angle (ignored for other kinds).
     #[inline(always)]
     pub(crate) fn transform_after_sin_cos(&self, parent: &Transform, q: &[f64], s: f64, c: f64) -> (Transform, Transform) {
-        let p = &self.placement;
-        // (cols and signs by reference: read where they are used, after the sin/cos call, with
-        // the range of `Column` known, so neither spilled across the call nor bounds-checked)
-        match &self.step {
-            Step::Revolute { axis: AxisKind::X, cols, sign } => return self.revolute_step::<1, 2, 0>(parent, cols, sign, s, c),
-            Step::Revolute { axis: AxisKind::Y, cols, sign } => return self.revolute_step::<2, 0, 1>(parent, cols, sign, s, c),
-            Step::Revolute { cols, sign, .. } => return self.revolute_step::<0, 1, 2>(parent, cols, sign, s, c),
-            Step::RevoluteUnplaced { axis: AxisKind::X } => return self.revolute_step::<1, 2, 0>(parent, &IDENTITY_COLS, &[1.0; 3], s, c),
-            Step::RevoluteUnplaced { axis: AxisKind::Y } => return self.revolute_step::<2, 0, 1>(parent, &IDENTITY_COLS, &[1.0; 3], s, c),
-            Step::RevoluteUnplaced { .. } => return self.revolute_step::<0, 1, 2>(parent, &IDENTITY_COLS, &[1.0; 3], s, c),
-            Step::Other => {}
-        }
-        match self.kind {
-            JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
-                let li = Transform { rot: rotate_about(&p.rot, self.axis_kind, &axis, s, c), trans: p.trans };
-                let placed = self.placement_rotation.after(&parent.rot, &p.rot);
-                (li, Transform { rot: rotate_about(&placed, self.axis_kind, &axis, s, c), trans: parent.rot * p.trans + parent.trans })
-            }
-            JointKind::Prismatic { axis } => {
-                let li = Transform { rot: p.rot, trans: p.trans + p.rot * (axis * q[self.idx_q]) };
-                (li, Transform { rot: self.placement_rotation.after(&parent.rot, &p.rot), trans: parent.rot * li.trans + parent.trans })
-            }
-            _ => {
-                let li = self.transform(q);
-                (li, parent.compose(&li))
-            }
-        }
+        let (mut li, mut o) = (Transform::identity(), Transform::identity());
+        self.place_after_sin_cos(parent, q, s, c, &mut li, &mut o);
+        (li, o)
     }
 
-    /// [`Joint::transform_after`] of a [`Step::Revolute`] joint about e_K, (A, B, K) =
-    /// (K + 1, K + 2, K) mod 3.
+    /// [`Joint::transform_after_sin_cos`] written into `li` and `o`, column by column
+    /// ([`Transform::store_columns`]: the pieces in which the next joint reads `o`).
     #[inline(always)]
-    fn revolute_step<const A: usize, const B: usize, const K: usize>(&self, parent: &Transform, cols: &[Column; 3], sign: &[f64; 3], s: f64, c: f64) -> (Transform, Transform) {
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn place_after_sin_cos(&self, parent: &Transform, q: &[f64], s: f64, c: f64, li: &mut Transform, o: &mut Transform) {
+        let p = &self.placement;
+        // (cols and signs by reference: read where they are used, with the range of
+        // `Column` known, so not bounds-checked)
+        match &self.step {
+            Step::Revolute { axis: AxisKind::X, cols, sign } => return self.revolute_step::<1, 2, 0>(parent, cols, sign, s, c, li, o),
+            Step::Revolute { axis: AxisKind::Y, cols, sign } => return self.revolute_step::<2, 0, 1>(parent, cols, sign, s, c, li, o),
+            Step::Revolute { cols, sign, .. } => return self.revolute_step::<0, 1, 2>(parent, cols, sign, s, c, li, o),
+            Step::RevoluteUnplaced { axis: AxisKind::X } => return self.revolute_step::<1, 2, 0>(parent, &IDENTITY_COLS, &[1.0; 3], s, c, li, o),
+            Step::RevoluteUnplaced { axis: AxisKind::Y } => return self.revolute_step::<2, 0, 1>(parent, &IDENTITY_COLS, &[1.0; 3], s, c, li, o),
+            Step::RevoluteUnplaced { .. } => return self.revolute_step::<0, 1, 2>(parent, &IDENTITY_COLS, &[1.0; 3], s, c, li, o),
+            Step::Other => {}
+        }
+        let (l, w) = match self.kind {
+            JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
+                let l = Transform { rot: rotate_about(&p.rot, self.axis_kind, &axis, s, c), trans: p.trans };
+                let placed = self.placement_rotation.after(&parent.rot, &p.rot);
+                (l, Transform { rot: rotate_about(&placed, self.axis_kind, &axis, s, c), trans: parent.rot * p.trans + parent.trans })
+            }
+            JointKind::Prismatic { axis } => {
+                let l = Transform { rot: p.rot, trans: p.trans + p.rot * (axis * q[self.idx_q]) };
+                (l, Transform { rot: self.placement_rotation.after(&parent.rot, &p.rot), trans: parent.rot * l.trans + parent.trans })
+            }
+            _ => {
+                let l = self.transform(q);
+                (l, parent.compose(&l))
+            }
+        };
+        l.store_columns(li);
+        w.store_columns(o);
+    }
+
+    /// [`Joint::place_after_sin_cos`] of a [`Step::Revolute`] joint about e_K, (A, B, K) =
+    /// (K + 1, K + 2, K) mod 3: both rotations mixed and stored as [`Col3`] columns.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn revolute_step<const A: usize, const B: usize, const K: usize>(&self, parent: &Transform, cols: &[Column; 3], sign: &[f64; 3], s: f64, c: f64, li: &mut Transform, o: &mut Transform) {
         let p = &self.placement;
         let pm = &p.rot.data.0;
-        let li = Transform { rot: mix::<A, B, K>(&pm[A], &pm[B], &pm[K], [1.0; 3], s, c), trans: p.trans };
+        let l = mix_columns::<A, B, K>(&pm[A], &pm[B], &pm[K], [1.0; 3], s, c);
         let m = &parent.rot.data.0;
-        let rot = mix::<A, B, K>(&m[cols[A] as usize], &m[cols[B] as usize], &m[cols[K] as usize], [sign[A], sign[B], sign[K]], s, c);
-        (li, Transform { rot, trans: self.offset.apply(&parent.rot, &p.trans, &parent.trans) })
+        let w = mix_columns::<A, B, K>(&m[cols[A] as usize], &m[cols[B] as usize], &m[cols[K] as usize], [sign[A], sign[B], sign[K]], s, c);
+        for k in 0..3 {
+            l[k].store(&mut li.rot.data.0[k]);
+            w[k].store(&mut o.rot.data.0[k]);
+        }
+        Col3::load(&p.trans.data.0[0]).store(&mut li.trans.data.0[0]);
+        self.offset.apply(&parent.rot, &p.trans, &parent.trans).store(&mut o.trans.data.0[0]);
     }
 
     /// `X_tree · X_J(q)`: the pose of the joint's body in its parent body.

@@ -12,7 +12,8 @@ pub(crate) struct F64x2(#[cfg(target_arch = "x86_64")] std::arch::x86_64::__m128
 #[cfg(target_arch = "x86_64")]
 mod lanes_x86 {
     // SAFETY (every `unsafe` below): the SSE2 intrinsics are in every x86-64 target (its
-    // baseline), and the one load reads two f64 of a slice checked to hold them.
+    // baseline), and the one load and the one store read and write two f64 of a slice
+    // checked to hold them.
     use super::F64x2;
     use std::arch::x86_64::*;
     impl F64x2 {
@@ -25,6 +26,12 @@ mod lanes_x86 {
         #[inline(always)]
         pub(crate) fn new(lo: f64, hi: f64) -> Self {
             F64x2(unsafe { _mm_set_pd(hi, lo) })
+        }
+        /// Writes the two lanes to `p[0]`, `p[1]` as one 16-byte store.
+        #[inline(always)]
+        pub(crate) fn store(self, p: &mut [f64]) {
+            assert!(p.len() >= 2);
+            unsafe { _mm_storeu_pd(p.as_mut_ptr(), self.0) }
         }
         #[inline(always)]
         pub(crate) fn splat(x: f64) -> Self {
@@ -128,6 +135,10 @@ impl F64x2 {
         F64x2([lo, hi])
     }
     #[inline(always)]
+    pub(crate) fn store(self, p: &mut [f64]) {
+        p[..2].copy_from_slice(&self.0);
+    }
+    #[inline(always)]
     pub(crate) fn splat(x: f64) -> Self {
         F64x2([x, x])
     }
@@ -206,6 +217,44 @@ impl F64x2 {
     #[inline(always)]
     pub(crate) fn bit1_to_sign(self) -> F64x2 {
         self.bits(self, |a, _| (a & 2) << 62)
+    }
+}
+
+/// A 3-vector (a column of a rotation, a translation) as the lane pair (x, y) and the
+/// scalar z: the pieces in which the forward pass loads its parent's pose and stores the
+/// body's, the same pieces both ways. (Left to itself, the compiler pairs the twelve
+/// numbers of a pose differently in different code; a 16-byte load that spans two
+/// stores cannot take its data from them and waits until both have retired, a stall on
+/// every joint of a chain.)
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Col3(F64x2, f64);
+
+impl Col3 {
+    #[inline(always)]
+    pub(crate) fn load(v: &[f64; 3]) -> Col3 {
+        Col3(F64x2::load(&v[..2]), v[2])
+    }
+    #[inline(always)]
+    pub(crate) fn store(self, v: &mut [f64; 3]) {
+        self.0.store(&mut v[..2]);
+        v[2] = self.1;
+    }
+    #[inline(always)]
+    pub(crate) fn array(self) -> [f64; 3] {
+        [self.0.lo(), self.0.hi(), self.1]
+    }
+    /// `k · self`.
+    #[inline(always)]
+    pub(crate) fn scale(self, k: f64) -> Col3 {
+        Col3(self.0.mul(F64x2::splat(k)), self.1 * k)
+    }
+    #[inline(always)]
+    pub(crate) fn add(self, o: Col3) -> Col3 {
+        Col3(self.0.add(o.0), self.1 + o.1)
+    }
+    #[inline(always)]
+    pub(crate) fn sub(self, o: Col3) -> Col3 {
+        Col3(self.0.sub(o.0), self.1 - o.1)
     }
 }
 
