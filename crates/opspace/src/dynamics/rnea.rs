@@ -10,6 +10,7 @@
 
 use super::{check_fext, DynamicsData, DynamicsWorkspace};
 use crate::error::Result;
+use crate::kinematics::each_joint_sin_cos;
 use crate::model::Model;
 use crate::spatial::{Force, Motion, Transform, Vec3};
 
@@ -71,8 +72,9 @@ fn pass(
         Out::Tau => tau.as_mut_slice(),
         Out::B => b.as_mut_slice(),
     };
-    for (i, j) in model.joints.iter().enumerate() {
-        let x = j.transform_inline(q);
+    each_joint_sin_cos(model, model.nbodies(), |k| k, q, |i, s, c| {
+        let j = &model.joints[i];
+        let x = j.transform_sin_cos(q, s, c);
         let (vp, ap) = match model.parent[i] {
             Some(p) => (vb[p], ab[p]),
             None => (Motion::zero(), a0),
@@ -104,7 +106,7 @@ fn pass(
             Some(fe) => fi - fe[i],
             None => fi,
         };
-    }
+    });
     backward(model, x_up, f, out);
 }
 
@@ -158,8 +160,9 @@ pub fn gravity(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> R
     let x_up = &mut kin.li_m_i;
     let DynamicsData { a: ab, f, g, .. } = dynamics;
     let g0 = -model.gravity;
-    for (i, j) in model.joints.iter().enumerate() {
-        let x = j.transform_inline(q);
+    each_joint_sin_cos(model, model.nbodies(), |k| k, q, |i, s, c| {
+        let j = &model.joints[i];
+        let x = j.transform_sin_cos(q, s, c);
         let ap = match model.parent[i] {
             Some(p) => ab[p].lin,
             None => g0,
@@ -171,7 +174,7 @@ pub fn gravity(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64]) -> R
         x_up[i] = x;
         ab[i] = Motion { ang: Vec3::zeros(), lin: al };
         f[i] = Force { ang: inertia.com.cross(&lin), lin };
-    }
+    });
     backward(model, x_up, f, g.as_mut_slice());
     Ok(())
 }

@@ -75,15 +75,28 @@ fn poses_below(model: &Model, n: usize, q: &[f64], kin: &mut KinematicsData) {
 }
 
 /// [`body_pose`] of bodies `body(0), …, body(n − 1)`, in that order (each body's parent
-/// before it). The joint angles' sines and cosines come first, sixteen at a time,
-/// from [`sin_cos_each`], two per SIMD instruction, where the standard library's
-/// `sin_cos` is two calls per joint that also keep the pass's values on the stack
-/// across them (Panda FK: 2 427 → 2 059 instructions per call).
+/// before it), with their joint angles' sines and cosines from [`each_joint_sin_cos`].
 #[inline(always)]
 fn poses_along(model: &Model, n: usize, body: impl Fn(usize) -> usize, q: &[f64], kin: &mut KinematicsData) {
-    const CHUNK: usize = 16;
     let nb = model.nbodies();
     let (joints, parents, li_m_i, b_m_i) = (&model.joints[..nb], &model.parent[..nb], &mut kin.li_m_i[..nb], &mut kin.b_m_i[..nb]);
+    let base = &mut kin.base;
+    each_joint_sin_cos(model, n, &body, q, #[inline(always)] |k, s, c| {
+        let i = body(k);
+        pose_into_sin_cos(&joints[i], parents[i], i, q, li_m_i, b_m_i, base, s, c);
+    });
+}
+
+/// Calls `f(k, s, c)` for k = 0, …, n − 1 in order, with `(s, c)` the sine and cosine of
+/// the angle of body `body(k)`'s joint ((0, 1) for a joint that does not turn). The
+/// sines and cosines come first, sixteen at a time, from [`sin_cos_each`], two per SIMD
+/// instruction, where the standard library's `sin_cos` is two calls per joint that also
+/// keep the pass's values on the stack across them (Panda FK: 2 427 → 2 059
+/// instructions per call). Every pass that places the bodies runs through it.
+#[inline(always)]
+pub(crate) fn each_joint_sin_cos(model: &Model, n: usize, body: impl Fn(usize) -> usize, q: &[f64], mut f: impl FnMut(usize, f64, f64)) {
+    const CHUNK: usize = 16;
+    let joints = &model.joints[..];
     let (mut s, mut c) = ([0.0; CHUNK], [0.0; CHUNK]);
     let mut start = 0;
     while start < n {
@@ -94,8 +107,7 @@ fn poses_along(model: &Model, n: usize, body: impl Fn(usize) -> usize, q: &[f64]
         };
         sin_cos_each(m, angle, &mut s[..m], &mut c[..m]);
         for k in 0..m {
-            let i = body(start + k);
-            pose_into_sin_cos(&joints[i], parents[i], i, q, li_m_i, b_m_i, &mut kin.base, s[k], c[k]);
+            f(start + k, s[k], c[k]);
         }
         start += m;
     }

@@ -9,7 +9,7 @@ mod jacobian;
 
 pub use com::{center_of_mass, centroidal_momentum, centroidal_momentum_matrix, com_jacobian, com_jacobian_dot_times_v, ComData};
 pub use fk::{forward_kinematics, forward_kinematics_support, forward_kinematics_with_velocity, frame_pose, update_frames};
-pub(crate) use fk::{body_pose, body_velocity};
+pub(crate) use fk::{body_pose, body_velocity, each_joint_sin_cos};
 pub use jacobian::{frame_jacobian, frame_jacobian_dot, frame_jacobian_dot_times_v, frame_velocity, Expressed};
 
 use crate::model::Model;

@@ -345,20 +345,10 @@ impl Joint {
     }
 
     /// `X_tree · X_J(q)`: the pose of the joint's body in its parent body.
-    /// `q` is the whole configuration vector.
-    /// (Out of line: a call where it is not [`Joint::transform_inline`]d, as forward
-    /// kinematics' root joints had it; inlined there, Panda's FK ran 1.01–1.03 of the time and
-    /// Talos's 198 more instructions.)
+    /// `q` is the whole configuration vector. (Out of line: the passes over the tree
+    /// take the sines and cosines first and call [`Joint::transform_sin_cos`] inline.)
     #[inline(never)]
     pub fn transform(&self, q: &[f64]) -> Transform {
-        self.transform_inline(q)
-    }
-
-    /// [`Joint::transform`], always inlined: for RNEA's and the gravity pass's loops, which
-    /// read the pose at once (returned through the stack by a call, that read waited on the
-    /// callee's stores: Panda RNEA 0.91 of the time, gravity 0.98).
-    #[inline(always)]
-    pub(crate) fn transform_inline(&self, q: &[f64]) -> Transform {
         if self.kind.is_rotation() {
             let (s, c) = q[self.idx_q].sin_cos();
             self.transform_sin_cos(q, s, c)
