@@ -75,7 +75,6 @@ impl Posture {
 /// Scratch of [`Posture::acceleration`] (allocated once by the controller).
 #[derive(Clone, Debug)]
 pub struct PostureWork {
-    err_q: Vec<f64>,
     qd: Vec<f64>,
     vd: Vec<f64>,
     ad: Vec<f64>,
@@ -83,7 +82,7 @@ pub struct PostureWork {
 
 impl PostureWork {
     pub fn new(nv: usize, nq: usize) -> Self {
-        PostureWork { err_q: vec![0.0; nv], qd: vec![0.0; nq.max(nv)], vd: vec![0.0; nv], ad: vec![0.0; nv] }
+        PostureWork { qd: vec![0.0; nq.max(nv)], vd: vec![0.0; nv], ad: vec![0.0; nv] }
     }
 }
 
@@ -105,37 +104,25 @@ impl Posture {
         }
     }
 
-    /// q̈₀ = −k_p (q ⊖ q_d) − k_v q̇, or q̈_d − k_v (q̇ − q̇_d) − k_p (q − q_d) for a trajectory.
+    /// q̈₀ = −k_p (q ⊖ q_d) − k_v q̇, or q̈_d − k_v (q̇ − q̇_d) − k_p (q ⊖ q_d) for a trajectory
+    /// (`out`: nv; q ⊖ q_d by [`Model::difference`], whose errors a bad q gives).
     pub fn acceleration(&self, m: &Model, t: f64, q: &[f64], v: &[f64], ws: &mut PostureWork, out: &mut DVector<f64>) -> Result<()> {
         let n = m.nv;
         match &self.target {
             PostureTarget::Fixed(q_d) => {
-                // q ⊖ q_d joint by joint: q_d was checked against the model by `Posture::check`
-                // (and is fixed), so only q is checked here (not q_d again, as
-                // `Model::difference` would on every tick)
-                if q_d.len() != m.nq {
-                    return m.check_q(q_d); // (a posture not checked against this model)
-                }
-                check_vector("q", q, m.nq)?;
-                if m.nq == n && m.quaternion_joints.is_empty() {
-                    // every joint's coordinate is its velocity's (revolute, prismatic, fixed):
-                    // q ⊖ q_d is q − q_d entry by entry (what `Joint::difference` computes there)
-                    for i in 0..n {
-                        out[i] = -self.kp * (q[i] - q_d[i]) - self.kv * v[i];
-                    }
-                    return Ok(());
-                }
-                for j in &m.joints {
-                    j.difference(q_d, q, &mut ws.err_q);
-                }
-                for i in 0..n {
-                    out[i] = -self.kp * ws.err_q[i] - self.kv * v[i];
+                // q ⊖ q_d (plain q − q_d on a model without quaternions: `Model::difference`'s
+                // fast path, which also refuses a q_d not of this model and a bad q)
+                m.difference(q_d, q, out.as_mut_slice())?;
+                for (o, vi) in out.as_mut_slice().iter_mut().zip(&v[..n]) {
+                    *o = -self.kp * *o - self.kv * vi;
                 }
             }
             PostureTarget::Trajectory(traj) => {
+                // (nq = nv: `Posture::check`) q ⊖ q_d, then the rest in place
                 traj.sample(t, &mut ws.qd[..n], &mut ws.vd, &mut ws.ad);
-                for i in 0..n {
-                    out[i] = ws.ad[i] - self.kv * (v[i] - ws.vd[i]) - self.kp * (q[i] - ws.qd[i]);
+                m.difference(&ws.qd[..n], q, out.as_mut_slice())?;
+                for (((o, vi), vd), ad) in out.as_mut_slice().iter_mut().zip(&v[..n]).zip(&ws.vd).zip(&ws.ad) {
+                    *o = ad - self.kv * (vi - vd) - self.kp * *o;
                 }
             }
         }

@@ -9,6 +9,18 @@ use crate::rng::Rng;
 /// ball joints); a quaternion further off is refused, never used.
 pub const QUATERNION_TOLERANCE: f64 = 1e-6;
 
+/// ‖(q[i], q[i+1], q[i+2], q[i+3])‖: the norm of the quaternion at `q[i..i + 4]`.
+#[inline(always)]
+fn quat_norm(q: &[f64], i: usize) -> f64 {
+    (q[i] * q[i] + q[i + 1] * q[i + 1] + q[i + 2] * q[i + 2] + q[i + 3] * q[i + 3]).sqrt()
+}
+
+/// Whether a quaternion norm is within [`QUATERNION_TOLERANCE`] of 1 (false for NaN).
+#[inline(always)]
+fn unit_norm(n: f64) -> bool {
+    (n - 1.0).abs() <= QUATERNION_TOLERANCE
+}
+
 impl Model {
     /// Checks that `q` has nq finite entries and unit quaternions (within
     /// [`QUATERNION_TOLERANCE`]; [`Error::Quaternion`] names the joint and the norm).
@@ -27,10 +39,7 @@ impl Model {
     /// (Out of line: inlined, the test of an empty list cost Panda's FK 20 instructions.)
     #[inline(never)]
     fn quaternions_unit(&self, q: &[f64]) -> bool {
-        self.quaternion_joints.iter().all(|&b| match self.joints[b].quat_index() {
-            Some(i) => ((q[i] * q[i] + q[i + 1] * q[i + 1] + q[i + 2] * q[i + 2] + q[i + 3] * q[i + 3]).sqrt() - 1.0).abs() <= QUATERNION_TOLERANCE,
-            None => true,
-        })
+        self.quaternion_joints.iter().all(|&b| self.joints[b].quat_index().is_none_or(|i| unit_norm(quat_norm(q, i))))
     }
 
     /// [`Model::check_q`] in full.
@@ -42,17 +51,23 @@ impl Model {
         for &b in &self.quaternion_joints {
             let j = &self.joints[b];
             if let Some(i) = j.quat_index() {
-                let n = (q[i] * q[i] + q[i + 1] * q[i + 1] + q[i + 2] * q[i + 2] + q[i + 3] * q[i + 3]).sqrt();
-                if !((n - 1.0).abs() <= QUATERNION_TOLERANCE) {
+                let n = quat_norm(q, i);
+                if !unit_norm(n) {
                     return Err(Error::Quaternion { joint: j.name.clone(), index: i, norm: n, tol: QUATERNION_TOLERANCE });
                 }
             }
         }
         Ok(())
     }
+
     /// Checks that `v` has nv finite entries (`what` names it in the error).
-    #[inline]
+    /// (An accepted v inline, a length compare and a pass of products by zero; the out-of-line
+    /// `check_vector` cost ~100 instructions per call.)
+    #[inline(always)]
     pub fn check_v(&self, what: &str, v: &[f64]) -> Result<()> {
+        if v.len() == self.nv && crate::error::all_finite(v) {
+            return Ok(());
+        }
         check_vector(what, v, self.nv)
     }
 
@@ -114,8 +129,33 @@ impl Model {
     }
 
     /// The velocity `v` such that `integrate(q0, v, 1) = q1` (for a floating
-    /// base: `v_lin = R0ᵀ (p1 − p0)`, `ω = log(R0ᵀ R1)`).
+    /// base: `v_lin = R0ᵀ (p1 − p0)`, `ω = log(R0ᵀ R1)`; [`super::Joint::difference`]).
+    /// Errors: `q0` as [`Model::check_q`], `q1` not nq finite entries, `out` not nv.
+    #[inline]
     pub fn difference(&self, q0: &[f64], q1: &[f64], out: &mut [f64]) -> Result<()> {
+        // a model without quaternions (revolute, prismatic, fixed joints): every coordinate is
+        // its velocity's (nq = nv, idx_q = idx_v), q1 ⊖ q0 is q1 − q0 entry by entry (what
+        // `Joint::difference` computes there); accepted inputs inline (three length compares
+        // and a pass of products by zero each, the checks below in that case); anything else,
+        // and every refusal, takes the general path
+        if self.quaternion_joints.is_empty()
+            && q0.len() == self.nq
+            && q1.len() == self.nq
+            && out.len() == self.nv
+            && crate::error::all_finite(q0)
+            && crate::error::all_finite(q1)
+        {
+            for ((o, a), b) in out.iter_mut().zip(q0).zip(q1) {
+                *o = b - a;
+            }
+            return Ok(());
+        }
+        self.difference_joints(q0, q1, out)
+    }
+
+    /// [`Model::difference`] in full: the checks, then joint by joint.
+    #[inline(never)]
+    fn difference_joints(&self, q0: &[f64], q1: &[f64], out: &mut [f64]) -> Result<()> {
         self.check_q(q0)?;
         check_vector("q1", q1, self.nq)?;
         if out.len() != self.nv {
