@@ -37,32 +37,44 @@ pub enum SpdTreatment {
 
 impl SpdTreatment {
     /// Checks the parameters: finite; thresholds ≥ 0; k > 0; 0 < lower < upper.
+    /// (Inline: the accepted case is a few compares, which the treated inverses pay on every
+    /// call; the error is made out of line.)
+    #[inline]
     pub fn validate(&self) -> Result<()> {
-        let bad = |w: &str, v: f64, m: &str| Err(Error::invalid(w, format!("{m}, got {v}")));
+        self.refusal().map_or(Ok(()), |r| Err(r.error()))
+    }
+
+    /// The first parameter that [`SpdTreatment::validate`] refuses.
+    #[inline(always)]
+    fn refusal(&self) -> Option<Refusal> {
+        // (0 < x < ∞ rather than x > 0 && x.is_finite(): two compares, where LLVM turns
+        // is_finite into a ~20-instruction classification of the bits)
+        let positive = |x: f64| x > 0.0 && x < f64::INFINITY;
+        let refuse = |what, value, must| Some(Refusal { what, value, must, bound: None });
         match *self {
             SpdTreatment::Damped { threshold, k } => {
-                if !(threshold >= 0.0 && threshold.is_finite()) {
-                    return bad("damping threshold", threshold, "must be finite and non-negative (a ratio of eigenvalues)");
+                if !(threshold >= 0.0 && threshold < f64::INFINITY) {
+                    return refuse("damping threshold", threshold, "must be finite and non-negative (a ratio of eigenvalues)");
                 }
-                if !(k > 0.0 && k.is_finite()) {
-                    return bad("damping k", k, "must be finite and positive (relative to the largest eigenvalue)");
+                if !positive(k) {
+                    return refuse("damping k", k, "must be finite and positive (relative to the largest eigenvalue)");
                 }
             }
             SpdTreatment::Truncated { threshold } => {
-                if !(threshold > 0.0 && threshold.is_finite()) {
-                    return bad("truncation threshold", threshold, "must be finite and positive (a ratio of eigenvalues)");
+                if !positive(threshold) {
+                    return refuse("truncation threshold", threshold, "must be finite and positive (a ratio of eigenvalues)");
                 }
             }
             SpdTreatment::Blended { lower, upper } => {
-                if !(lower > 0.0 && lower.is_finite()) {
-                    return bad("blend lower", lower, "must be finite and positive (a ratio of eigenvalues)");
+                if !positive(lower) {
+                    return refuse("blend lower", lower, "must be finite and positive (a ratio of eigenvalues)");
                 }
-                if !(upper > lower && upper.is_finite()) {
-                    return bad("blend threshold (upper)", upper, &format!("must be finite and above lower = {lower}"));
+                if !(upper > lower && upper < f64::INFINITY) {
+                    return Some(Refusal { what: "blend threshold (upper)", value: upper, must: "must be finite and above lower", bound: Some(lower) });
                 }
             }
         }
-        Ok(())
+        None
     }
 
     /// The ratio below which the treatment changes the inverse.
@@ -71,6 +83,25 @@ impl SpdTreatment {
             SpdTreatment::Damped { threshold, .. } | SpdTreatment::Truncated { threshold } => threshold,
             SpdTreatment::Blended { upper, .. } => upper,
         }
+    }
+}
+
+/// A parameter that [`SpdTreatment::validate`] refuses: its name, its value, what it must be
+/// (and the bound it is compared with).
+#[derive(Clone, Copy, Debug)]
+struct Refusal {
+    what: &'static str,
+    value: f64,
+    must: &'static str,
+    bound: Option<f64>,
+}
+
+impl Refusal {
+    #[cold]
+    #[inline(never)]
+    fn error(self) -> Error {
+        let bound = self.bound.map_or(String::new(), |b| format!(" = {b}"));
+        Error::invalid(self.what, format!("{}{bound}, got {}", self.must, self.value))
     }
 }
 
@@ -276,16 +307,26 @@ pub fn treated_spd_apply(
     Ok(report)
 }
 
+/// The shapes of the treated inverses: M, `out` and the workspace m × m, the reference and the
+/// vector (if any) m. Inline: five compares on every call; the error out of line.
+#[inline(always)]
 fn check_shapes(m_in: &DMatrix<f64>, reference: Option<&[f64]>, ws: &SpdTreatmentWork, out: &DMatrix<f64>, x: Option<usize>) -> Result<()> {
     let m = m_in.nrows();
-    if m_in.ncols() != m || out.shape() != (m, m) || ws.c.nrows() != m || reference.is_some_and(|r| r.len() != m) || x.is_some_and(|n| n != m) {
-        return Err(Error::shape(
-            "treated inverse",
-            format!("({m}, {m}) with a workspace, reference and vector for {m}"),
-            format!("M {:?}, out {:?}, workspace {}, vector {x:?}", m_in.shape(), out.shape(), ws.c.nrows()),
-        ));
+    if m_in.ncols() == m && out.shape() == (m, m) && ws.c.nrows() == m && reference.is_none_or(|r| r.len() == m) && x.is_none_or(|n| n == m) {
+        return Ok(());
     }
-    Ok(())
+    Err(shape_error(m_in, ws, out, x))
+}
+
+#[cold]
+#[inline(never)]
+fn shape_error(m_in: &DMatrix<f64>, ws: &SpdTreatmentWork, out: &DMatrix<f64>, x: Option<usize>) -> Error {
+    let m = m_in.nrows();
+    Error::shape(
+        "treated inverse",
+        format!("({m}, {m}) with a workspace, reference and vector for {m}"),
+        format!("M {:?}, out {:?}, workspace {}, vector {x:?}", m_in.shape(), out.shape(), ws.c.nrows()),
+    )
 }
 
 /// The common first steps of [`treated_spd_inverse`] and [`treated_spd_apply`]: S (from the

@@ -214,3 +214,61 @@ fn the_second_bound_proves_what_the_first_misses() {
         assert!(proved > 20, "{t:?}: the second bound proved only {proved} of 40 the first misses");
     }
 }
+
+/// The treatment's parameters and the shapes are checked on every call (inline: a few
+/// compares); each refusal is a typed error that names the parameter, from
+/// `SpdTreatment::validate`, `treated_spd_inverse` and `treated_spd_apply` alike, and nothing
+/// is written.
+#[test]
+fn bad_parameters_and_shapes_are_refused_with_typed_errors() {
+    let (inf, nan) = (f64::INFINITY, f64::NAN);
+    let mut cases: Vec<(SpdTreatment, &str)> = Vec::new();
+    for x in [-1e-3, nan, inf, -inf] {
+        cases.push((SpdTreatment::Damped { threshold: x, k: 1e-3 }, "damping threshold"));
+    }
+    for x in [-1e-3, -0.0, 0.0, nan, inf, -inf] {
+        cases.push((SpdTreatment::Blended { lower: x, upper: 1e-3 }, "blend lower"));
+    }
+    for x in [0.0, -1e-3, nan, inf, -inf] {
+        cases.push((SpdTreatment::Damped { threshold: 1e-3, k: x }, "damping k"));
+        cases.push((SpdTreatment::Truncated { threshold: x }, "truncation threshold"));
+    }
+    for x in [1e-4, 1e-5, nan, inf] {
+        cases.push((SpdTreatment::Blended { lower: 1e-4, upper: x }, "blend threshold (upper)"));
+    }
+    cases.push((SpdTreatment::Damped { threshold: nan, k: nan }, "damping threshold")); // the first one
+    let mut rng = Rng::new(41);
+    let a = with_spectrum(&mut rng, &[1.0, 0.5, 0.2, 1e-2, 3.0, 2.0]);
+    let mut ws = SpdTreatmentWork::new(6);
+    for (t, what) in cases {
+        let (mut out, mut x) = (DMatrix::from_element(6, 6, 7.0), vec![7.0; 6]);
+        for r in [t.validate(), treated_spd_inverse(&a, None, &GROUPS, t, &mut ws, &mut out).map(|_| ()), treated_spd_apply(&a, None, &GROUPS, t, &mut ws, &mut out, &mut x).map(|_| ())] {
+            match r {
+                Err(Error::InvalidArgument { what: w, message }) => {
+                    assert_eq!(w, what, "{t:?}");
+                    assert!(message.contains("must be finite") && message.contains("got"), "{t:?}: {message}");
+                    if what == "blend threshold (upper)" {
+                        assert!(message.contains("above lower = 0.0001"), "{message}");
+                    }
+                }
+                other => panic!("{t:?}: {other:?}"),
+            }
+        }
+        assert!(out.iter().chain(&x).all(|&v| v == 7.0), "{t:?}: a refused call wrote");
+    }
+    // the edges that are accepted
+    for t in [SpdTreatment::Damped { threshold: 0.0, k: f64::MIN_POSITIVE }, SpdTreatment::Damped { threshold: -0.0, k: f64::MAX }, SpdTreatment::Truncated { threshold: f64::MAX }, SpdTreatment::Blended { lower: 1e-300, upper: 2e-300 }] {
+        t.validate().unwrap();
+    }
+    // shapes: M, out, the workspace, the reference, the vector
+    let t = TREATMENTS[0];
+    let (a5, mut out6, mut out5) = (DMatrix::identity(5, 5), DMatrix::zeros(6, 6), DMatrix::zeros(5, 5));
+    let shape = |r: Result<SpdTreatmentReport>| matches!(r, Err(Error::Shape { what, .. }) if what == "treated inverse");
+    assert!(shape(treated_spd_inverse(&DMatrix::identity(6, 5), None, &GROUPS, t, &mut ws, &mut out6)));
+    assert!(shape(treated_spd_inverse(&a, None, &GROUPS, t, &mut ws, &mut out5)));
+    assert!(shape(treated_spd_inverse(&a5, None, &GROUPS, t, &mut ws, &mut out5)));
+    assert!(shape(treated_spd_inverse(&a, Some(&[1.0; 5]), &GROUPS, t, &mut ws, &mut out6)));
+    assert!(shape(treated_spd_apply(&a, None, &GROUPS, t, &mut ws, &mut out6, &mut [1.0; 5])));
+    assert!(shape(treated_spd_apply(&a, Some(&[1.0; 7]), &GROUPS, t, &mut ws, &mut out6, &mut [1.0; 6])));
+    assert!(treated_spd_apply(&a, Some(&[1.0; 6]), &GROUPS, t, &mut ws, &mut out6, &mut [1.0; 6]).is_ok());
+}
