@@ -35,7 +35,7 @@
 
 use super::task::FrameTask;
 use super::trajectory::Trajectory;
-use super::{check_gain, check_tau_out, Controller, Estimate, Needs};
+use super::{check_gain, check_tau_out, mat_tr_vec_acc, mat_vec_acc, Controller, Estimate, Needs, Sign};
 use crate::error::{check_vector, Error, Result};
 use crate::model::Model;
 use crate::linalg::gemm_small;
@@ -474,78 +474,4 @@ fn one_task_torque(
     mat_tr_vec_acc(gamma.as_mut_slice(), &task.j, task.force.as_slice());
     out.copy_from_slice(gamma.as_slice());
     Ok(())
-}
-
-#[derive(Clone, Copy, PartialEq)]
-enum Sign {
-    Plus,
-    Minus,
-}
-
-/// `y ← y ± A x` for the tick's small column-major A (m × n; y: m, x: n), column by column:
-/// the same products and sums in the same order as nalgebra's `gemv` with α = ±1, β = 1, so the
-/// same bits, without its per-column views and asserts (~3× the arithmetic at 6 × 9, 9 × 9).
-#[inline]
-fn mat_vec_acc(y: &mut [f64], sign: Sign, a: &DMatrix<f64>, x: &[f64]) {
-    let (m, n) = a.shape();
-    let (y, x) = (&mut y[..m], &x[..n]);
-    for (col, &xj) in a.as_slice().chunks_exact(m).zip(x) {
-        for (yi, aij) in y.iter_mut().zip(col) {
-            match sign {
-                Sign::Plus => *yi += aij * xj,
-                Sign::Minus => *yi -= aij * xj,
-            }
-        }
-    }
-}
-
-/// `y ← y + Aᵀ x` (A m × n; y: n, x: m): one dot per column, summed from 0 in row order, as
-/// nalgebra's `gemv_tr` with α = β = 1 does below 8 rows.
-#[inline]
-fn mat_tr_vec_acc(y: &mut [f64], a: &DMatrix<f64>, x: &[f64]) {
-    let (m, n) = a.shape();
-    let x = &x[..m];
-    for (yj, col) in y[..n].iter_mut().zip(a.as_slice().chunks_exact(m)) {
-        let mut d = 0.0;
-        for (aij, xi) in col.iter().zip(x) {
-            d += aij * xi;
-        }
-        *yj += d;
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::rng::Rng;
-
-    /// The tick's products are nalgebra's `gemv` / `gemv_tr` (α = ±1, β = 1) bit for bit, on
-    /// the tick's shapes and others, with entries of mixed magnitudes.
-    #[test]
-    fn the_tick_products_are_gemv_bit_for_bit() {
-        let mut rng = Rng::new(9);
-        for (m, n) in [(6, 9), (9, 9), (3, 7), (1, 1), (8, 3), (12, 40)] {
-            for _ in 0..20 {
-                let mut draw = || rng.normal() * 10f64.powi(rng.below(13) as i32 - 6);
-                let a = DMatrix::from_fn(m, n, |_, _| draw());
-                let (x, y0, z, w0) = (DVector::from_fn(n, |_, _| draw()), DVector::from_fn(m, |_, _| draw()), DVector::from_fn(m, |_, _| draw()), DVector::from_fn(n, |_, _| draw()));
-                for (sign, alpha) in [(Sign::Plus, 1.0), (Sign::Minus, -1.0)] {
-                    let (mut y, mut r) = (y0.clone(), y0.clone());
-                    mat_vec_acc(y.as_mut_slice(), sign, &a, x.as_slice());
-                    r.gemv(alpha, &a, &x, 1.0);
-                    assert!(y.iter().zip(r.iter()).all(|(p, q)| p.to_bits() == q.to_bits()), "{m} × {n}, α = {alpha}");
-                }
-                let (mut w, mut r) = (w0.clone(), w0.clone());
-                mat_tr_vec_acc(w.as_mut_slice(), &a, z.as_slice());
-                r.gemv_tr(1.0, &a, &z, 1.0);
-                if m < 8 {
-                    assert!(w.iter().zip(r.iter()).all(|(p, q)| p.to_bits() == q.to_bits()), "{m} × {n} transposed");
-                } else {
-                    // (nalgebra sums 8 rows at a time from 8 rows on: the same to round-off)
-                    let scale = a.abs().transpose() * z.abs() + w0.abs();
-                    assert!(w.iter().zip(r.iter()).zip(scale.iter()).all(|((p, q), s)| (p - q).abs() <= 1e-14 * s), "{m} × {n} transposed");
-                }
-            }
-        }
-    }
 }

@@ -274,25 +274,26 @@ impl FrameTask {
             }
         }
         let h = kinematics::frame_jacobian_dot_times_v(model, data, self.frame, &self.point, Expressed::World)?;
+        // (on slices: DVector indexing checked and converted every entry)
+        let (jdot_v, error, xd_dot, xd_ddot) = (self.jdot_v.as_mut_slice(), self.error.as_mut_slice(), self.xd_dot.as_mut_slice(), self.xd_ddot.as_mut_slice());
+        let (x_log, xd_log) = (self.x_log.as_mut_slice(), self.xd_log.as_mut_slice());
         for (r, &axis) in self.linear.iter().enumerate() {
-            self.jdot_v[r] = h[axis];
+            jdot_v[r] = h[axis];
         }
         if self.angular.is_some() {
-            for k in 0..3 {
-                self.jdot_v[nl + k] = h[3 + k];
-            }
+            jdot_v[nl..nl + 3].copy_from_slice(&h.as_slice()[3..6]);
         }
-        self.xdot.gemv(1.0, &self.j, &nalgebra::DVectorView::from_slice(v, v.len()), 0.0);
+        super::mat_vec(self.xdot.as_mut_slice(), &self.j, v);
         // position rows
         let p = x.act_point(&self.point);
         self.position_target.sample(t, &mut self.pd[..nl], &mut self.pd_dot[..nl], &mut self.pd_ddot[..nl]);
         for (r, &axis) in self.linear.iter().enumerate() {
-            self.error[r] = p[axis] - self.pd[r];
-            self.xd_dot[r] = self.pd_dot[r];
-            self.xd_ddot[r] = self.pd_ddot[r];
-            self.x_log[r] = p[axis];
-            self.xd_log[r] = self.pd[r];
+            error[r] = p[axis] - self.pd[r];
+            x_log[r] = p[axis];
         }
+        xd_dot[..nl].copy_from_slice(&self.pd_dot[..nl]);
+        xd_ddot[..nl].copy_from_slice(&self.pd_ddot[..nl]);
+        xd_log[..nl].copy_from_slice(&self.pd[..nl]);
         if let Some(kind) = self.angular {
             let (rd, wd, ad) = self.orientation_target.sample(t);
             let e = orientation_error(kind, &x.rot, &rd);
@@ -301,13 +302,10 @@ impl FrameTask {
                 self.last_rd = rd;
                 self.last_rvd = crate::task::rotation::log_so3(&rd);
             }
-            let rvd = self.last_rvd;
-            for k in 0..3 {
-                self.error[nl + k] = e[k];
-                self.xd_dot[nl + k] = wd[k];
-                self.xd_ddot[nl + k] = ad[k];
-                self.xd_log[nl + k] = rvd[k];
-            }
+            error[nl..nl + 3].copy_from_slice(e.as_slice());
+            xd_dot[nl..nl + 3].copy_from_slice(wd.as_slice());
+            xd_ddot[nl..nl + 3].copy_from_slice(ad.as_slice());
+            xd_log[nl..nl + 3].copy_from_slice(self.last_rvd.as_slice());
         }
         self.compute_fstar(nl);
         Ok(())
@@ -330,9 +328,13 @@ impl FrameTask {
         let gains = |r: usize| if r < nl { (self.kp, self.kv) } else { (self.kp_rot, self.kv_rot) };
         match self.law {
             Law::Goal => {
-                for r in 0..m {
-                    let (kp, kv) = gains(r);
-                    self.fstar[r] = -kv * self.xdot[r] - kp * self.error[r];
+                // (the position rows, then the orientation rows, each with its gains, on slices)
+                let (fstar, xdot, error) = (&mut self.fstar.as_mut_slice()[..m], &self.xdot.as_slice()[..m], &self.error.as_slice()[..m]);
+                for (lo, hi) in [(0, nl), (nl, m)] {
+                    let (kp, kv) = gains(lo);
+                    for ((f, xd), e) in fstar[lo..hi].iter_mut().zip(&xdot[lo..hi]).zip(&error[lo..hi]) {
+                        *f = -kv * xd - kp * e;
+                    }
                 }
             }
             Law::Tracking => {
