@@ -53,7 +53,7 @@ impl SpdTreatment {
         let refuse = |what, value, must| Some(Refusal { what, value, must, bound: None });
         match *self {
             SpdTreatment::Damped { threshold, k } => {
-                if !(threshold >= 0.0 && threshold < f64::INFINITY) {
+                if !(0.0..f64::INFINITY).contains(&threshold) {
                     return refuse("damping threshold", threshold, "must be finite and non-negative (a ratio of eigenvalues)");
                 }
                 if !positive(k) {
