@@ -35,7 +35,8 @@
 
 use super::task::FrameTask;
 use super::trajectory::Trajectory;
-use super::{check_gain, check_tau_out, mat_tr_vec_acc, mat_vec_acc, Controller, Estimate, Needs, Sign};
+use super::{check_gain, check_tau_out, Controller, Estimate, Needs};
+use crate::linalg::dense::{mat_tr_vec_acc, mat_vec_acc, Sign};
 use crate::error::{check_vector, Error, Result};
 use crate::model::Model;
 use crate::linalg::gemm_small;

@@ -283,7 +283,7 @@ impl FrameTask {
         if self.angular.is_some() {
             jdot_v[nl..nl + 3].copy_from_slice(&h.as_slice()[3..6]);
         }
-        super::mat_vec(self.xdot.as_mut_slice(), &self.j, v);
+        crate::linalg::dense::mat_vec(self.xdot.as_mut_slice(), &self.j, v);
         // position rows
         let p = x.act_point(&self.point);
         self.position_target.sample(t, &mut self.pd[..nl], &mut self.pd_dot[..nl], &mut self.pd_ddot[..nl]);
