@@ -70,8 +70,20 @@ impl Error {
     }
 }
 
-/// Checks that `x` has `n` entries, all finite.
+/// Checks that `x` has `n` entries, all finite. (The accepted case inline: out of line it
+/// was ≈ 100 instructions a call, most of them the error path's frame.)
+#[inline]
 pub fn check_vector(what: &str, x: &[f64], n: usize) -> Result<()> {
+    if x.len() == n && all_finite(x) {
+        return Ok(());
+    }
+    refuse_vector(what, x, n)
+}
+
+/// The error of [`check_vector`] for a refused `x`.
+#[cold]
+#[inline(never)]
+fn refuse_vector(what: &str, x: &[f64], n: usize) -> Result<()> {
     if x.len() != n {
         return Err(Error::shape(what, format!("({n},)"), format!("({},)", x.len())));
     }
