@@ -1,5 +1,6 @@
 //! Unit tests of the joint calculation (model/joint.rs).
 use super::*;
+use crate::rng::Rng;
 use crate::spatial::{axis_angle, Mat3};
 
 fn joints() -> Vec<Joint> {

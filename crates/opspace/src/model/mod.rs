@@ -13,6 +13,7 @@ mod builder;
 mod config;
 mod axis;
 mod joint;
+mod joint_config;
 
 pub use builder::{FrameSpec, JointSpec, LinkSpec, ModelBuilder};
 pub use config::QUATERNION_TOLERANCE;
