@@ -21,7 +21,7 @@
 
 use super::{check_fext, world_inertia, DynamicsData, DynamicsWorkspace};
 use crate::error::{check_vector, Error, Result};
-use crate::kinematics::{body_pose, body_velocity};
+use crate::kinematics::{body_pose, body_velocity, each_joint_sin_cos};
 use crate::model::{Joint, Model};
 use crate::spatial::{Force, Motion, Vec3};
 use nalgebra::{SMatrix, SVector, Vector6};
@@ -118,8 +118,9 @@ pub fn aba(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64], v: &[f64
 fn velocities_and_bias(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f64], v: &[f64], f_ext: Option<&[Force]>) {
     let (kin, dynamics) = data.parts_mut();
     let DynamicsData { s, c, ia, pa, .. } = dynamics;
-    for (i, j) in model.joints.iter().enumerate() {
-        let o = body_pose(model, i, q, kin); // in B: q̈ does not depend on where the robot stands
+    each_joint_sin_cos(model, model.nbodies(), |k| k, q, |i, sn, cs| {
+        let j = &model.joints[i];
+        let o = body_pose(model, i, q, kin, sn, cs); // in B: q̈ does not depend on where the robot stands
         j.world_columns(&o, s);
         // S_i q̇_i from the columns just written (cheaper than from the joint again)
         let mut vj = Motion::zero();
@@ -135,7 +136,7 @@ fn velocities_and_bias(model: &Model, data: &mut impl DynamicsWorkspace, q: &[f6
             p -= o.act_force(&fe[i]);
         }
         pa[i] = p;
-    }
+    });
 }
 
 /// `D⁻¹` of a joint with N dofs: `1/D` (with a check that D > 0) for one dof, else

@@ -8,27 +8,20 @@ use crate::spatial::{sin_cos_each, Motion, Transform, Vec3};
 
 /// One body of the forward pass: `liMi = X_tree · X_J(q_i)` and the pose in B (world
 /// axes, origin at body 0's origin), `bMi = bM_λ(i) · liMi` (the parent's entry must be
-/// current; body 0 sets `base`; the world pose is `(R_i, b_m_i.trans + base)`). Writes
-/// `li_m_i[i]`, `b_m_i[i]`; returns `bMi`, the pose that the
-/// world-axes algorithms (CRBA, ABA, Jacobians) use, so that their results do not
-/// depend on where the robot stands. The FK loop of [`forward_kinematics`],
-/// [`forward_kinematics_support`], CRBA and ABA.
+/// current; body 0 sets `base`; the world pose is `(R_i, b_m_i.trans + base)`), given
+/// `(s, c)`, the sine and cosine of the joint's angle from [`each_joint_sin_cos`]. Writes
+/// `li_m_i[i]`, `b_m_i[i]`; returns `bMi`, the pose that the world-axes algorithms (CRBA,
+/// ABA, Jacobians) use, so that their results do not depend on where the robot stands.
+/// The FK loop of [`forward_kinematics`], [`forward_kinematics_support`], CRBA and ABA.
 #[inline(always)]
-pub(crate) fn body_pose(model: &Model, i: usize, q: &[f64], kin: &mut KinematicsData) -> Transform {
-    pose_into(&model.joints[i], model.parent[i], i, q, &mut kin.li_m_i, &mut kin.b_m_i, &mut kin.base)
+pub(crate) fn body_pose(model: &Model, i: usize, q: &[f64], kin: &mut KinematicsData, s: f64, c: f64) -> Transform {
+    pose_into(&model.joints[i], model.parent[i], i, q, &mut kin.li_m_i, &mut kin.b_m_i, &mut kin.base, s, c)
 }
 
 /// [`body_pose`] of body `i` (joint `j`, parent `parent`) into the slices of poses.
 #[inline(always)]
-fn pose_into(j: &Joint, parent: Option<usize>, i: usize, q: &[f64], li_m_i: &mut [Transform], b_m_i: &mut [Transform], base: &mut Vec3) -> Transform {
-    let (s, c) = if j.kind.is_rotation() { q[j.idx_q].sin_cos() } else { (0.0, 1.0) };
-    pose_into_sin_cos(j, parent, i, q, li_m_i, b_m_i, base, s, c)
-}
-
-/// [`pose_into`] given the joint angle's `(sin, cos)`.
-#[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn pose_into_sin_cos(j: &Joint, parent: Option<usize>, i: usize, q: &[f64], li_m_i: &mut [Transform], b_m_i: &mut [Transform], base: &mut Vec3, s: f64, c: f64) -> Transform {
+fn pose_into(j: &Joint, parent: Option<usize>, i: usize, q: &[f64], li_m_i: &mut [Transform], b_m_i: &mut [Transform], base: &mut Vec3, s: f64, c: f64) -> Transform {
     let (before, rest) = b_m_i.split_at_mut(i);
     let b = &mut rest[0];
     match parent {
@@ -67,8 +60,7 @@ pub fn forward_kinematics(model: &Model, data: &mut impl AsMut<KinematicsData>, 
     Ok(())
 }
 
-/// [`body_pose`] of bodies `0..n` in order, the slices cut to n once, so that the loop
-/// indexes them without bounds checks.
+/// [`body_pose`] of bodies `0..n` in order.
 #[inline(always)]
 fn poses_below(model: &Model, n: usize, q: &[f64], kin: &mut KinematicsData) {
     poses_along(model, n, |k| k, q, kin);
@@ -83,7 +75,7 @@ fn poses_along(model: &Model, n: usize, body: impl Fn(usize) -> usize, q: &[f64]
     let base = &mut kin.base;
     each_joint_sin_cos(model, n, &body, q, #[inline(always)] |k, s, c| {
         let i = body(k);
-        pose_into_sin_cos(&joints[i], parents[i], i, q, li_m_i, b_m_i, base, s, c);
+        pose_into(&joints[i], parents[i], i, q, li_m_i, b_m_i, base, s, c);
     });
 }
 
@@ -147,7 +139,7 @@ pub fn forward_kinematics_support(model: &Model, data: &mut impl AsMut<Kinematic
         return Ok(());
     }
     if (n == 0 || path[n - 1] != 0) && model.nbodies() > 0 {
-        body_pose(model, 0, q, data); // B's origin: body 0 is in another tree (or none)
+        poses_along(model, 1, |_| 0, q, data); // B's origin: body 0 is in another tree (or none)
     }
     poses_along(model, n, |k| path[n - 1 - k], q, data);
     Ok(())
