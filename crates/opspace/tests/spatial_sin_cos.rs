@@ -93,7 +93,9 @@ fn exact_at_zero_and_std_outside_the_fast_range() {
     for k in [0, 2, 3] {
         assert!(s[k].is_nan() && c[k].is_nan());
     }
-    assert_eq!((s[1], c[1]), each(&[1.0]).0.iter().zip(each(&[1.0]).1.iter()).map(|(a, b)| (*a, *b)).next().unwrap());
+    // the finite angle between them has its value alone
+    let (s1, c1) = each(&[1.0]);
+    assert_eq!((s[1], c[1]), (s1[0], c1[0]));
 }
 
 #[test]

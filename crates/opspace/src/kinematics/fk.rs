@@ -93,11 +93,7 @@ pub(crate) fn each_joint_sin_cos(model: &Model, n: usize, body: impl Fn(usize) -
     let mut start = 0;
     while start < n {
         let m = CHUNK.min(n - start);
-        let angle = |k: usize| {
-            let j = &joints[body(start + k)];
-            if j.kind.is_rotation() { q[j.idx_q] } else { 0.0 }
-        };
-        sin_cos_each(m, angle, &mut s[..m], &mut c[..m]);
+        sin_cos_each(m, |k| joints[body(start + k)].angle(q), &mut s[..m], &mut c[..m]);
         for k in 0..m {
             f(start + k, s[k], c[k]);
         }

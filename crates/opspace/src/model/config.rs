@@ -61,13 +61,8 @@ impl Model {
     }
 
     /// Checks that `v` has nv finite entries (`what` names it in the error).
-    /// (An accepted v inline, a length compare and a pass of products by zero; the out-of-line
-    /// `check_vector` cost ~100 instructions per call.)
     #[inline(always)]
     pub fn check_v(&self, what: &str, v: &[f64]) -> Result<()> {
-        if v.len() == self.nv && crate::error::all_finite(v) {
-            return Ok(());
-        }
         check_vector(what, v, self.nv)
     }
 

@@ -232,14 +232,15 @@ impl Joint {
     /// Same result to round-off.
     #[inline(always)]
     pub fn transform_after(&self, parent: &Transform, q: &[f64]) -> (Transform, Transform) {
-        // (the sin/cos call inside the branch of the joints that need it, so that the
-        // other kinds' code does not keep its values across it)
-        if self.kind.is_rotation() {
-            let (s, c) = q[self.idx_q].sin_cos();
-            self.transform_after_sin_cos(parent, q, s, c)
-        } else {
-            self.transform_after_sin_cos(parent, q, 0.0, 1.0)
-        }
+        let (s, c) = self.angle(q).sin_cos();
+        self.transform_after_sin_cos(parent, q, s, c)
+    }
+
+    /// The joint's angle in `q` for a revolute or continuous joint, 0 for other kinds
+    /// (whose transforms ignore its sine and cosine, (0, 1)).
+    #[inline(always)]
+    pub(crate) fn angle(&self, q: &[f64]) -> f64 {
+        if self.kind.is_rotation() { q[self.idx_q] } else { 0.0 }
     }
 
     /// [`Joint::transform_after`] given `(s, c) = (sin q_i, cos q_i)` of a revolute or
@@ -310,12 +311,8 @@ impl Joint {
     /// take the sines and cosines first and call [`Joint::transform_sin_cos`] inline.)
     #[inline(never)]
     pub fn transform(&self, q: &[f64]) -> Transform {
-        if self.kind.is_rotation() {
-            let (s, c) = q[self.idx_q].sin_cos();
-            self.transform_sin_cos(q, s, c)
-        } else {
-            self.transform_sin_cos(q, 0.0, 1.0)
-        }
+        let (s, c) = self.angle(q).sin_cos();
+        self.transform_sin_cos(q, s, c)
     }
 
     /// [`Joint::transform`] given `(s, c) = (sin q_i, cos q_i)` of a revolute or
